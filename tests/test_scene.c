@@ -744,7 +744,7 @@ static void test_print_keys(void)
     int lines = 0;
     for (char *p = buf; *p; p++)
         lines += *p == '\n';
-    CHECK_INT(lines, 2 + 39);   /* header, rule, one row per key */
+    CHECK_INT(lines, 2 + 41);   /* header, rule, one row per key */
     free(buf);
 }
 

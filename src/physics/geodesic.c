@@ -14,6 +14,7 @@
 #include "physics/geodesic.h"
 
 #include <math.h>
+#include <stddef.h>
 
 #include "physics/analytic.h"
 #include "physics/binet.h"
@@ -64,6 +65,19 @@ static void set_hit_azimuth(const umb_ray *ray, umb_trace_result *res)
     res->hit_azimuth = atan2(p[1], p[0]);
 }
 
+/* t_emit from the regularised time G = t + r_*(r) - r_*(r_0) at radius r: t = G - r_*(r) +
+ * r_*(r_0), a start at infinity dropping the constant r_*(inf); emitted t before reception. */
+static double emission_time(const umb_ray *ray, double G, double r)
+{
+    const double rstar = r + 2.0 * log(fmax(r / 2.0 - 1.0, 1e-300));
+    double t = G - rstar;
+    if (ray->u0 > 0.0) {
+        const double r0 = 1.0 / ray->u0;
+        t += r0 + 2.0 * log(r0 / 2.0 - 1.0);
+    }
+    return -t;
+}
+
 static void trace_radial(const umb_ray *ray, umb_trace_result *res)
 {
     const double r0 = ray->u0 > 0.0 ? 1.0 / ray->u0 : INFINITY;
@@ -96,9 +110,73 @@ void umb_trace_result_reset(umb_trace_result *res, double u0)
     res->rmin = u0 > 0.0 ? 1.0 / u0 : INFINITY;
 }
 
+/* z / r on the unit sphere at swept angle phi, and its phi-derivative. */
+static void zeta(const umb_ray *ray, double phi, double *z, double *dz)
+{
+    const double c = cos(phi), s = sin(phi);
+    *z = c * ray->ex[2] + s * ray->ey[2];
+    *dz = -s * ray->ex[2] + c * ray->ey[2];
+}
+
+/* The layer's integrand exp(-z^2/2H^2) dlambda/dphi at (phi, u): dlambda/dphi = r^2 / L =
+ * 1 / (u^2 b) for E = 1; zero off the disk's radii. */
+static double layer_density(const umb_ray *ray, const umb_trace_opts *opts, double H,
+                            double phi, double u)
+{
+    if (!(u > 0.0))
+        return 0.0;
+    const double r = 1.0 / u;
+    if (r < opts->r_in || r > opts->r_out)
+        return 0.0;
+    double zc, dzc;
+    zeta(ray, phi, &zc, &dzc);
+    const double x = zc * r / H;
+    return exp(-0.5 * x * x) / (u * u * ray->b);
+}
+
+/* The largest step in phi from (phi, y) that moves z by at most 0.4 H inside the slab
+ * (|z| < 5 H, where the Gaussian is above 4e-6), or that stops about 5 H short of it when
+ * approaching (a linear forecast from dz/dphi; the next steps refine it). No cap moving away
+ * from the plane, nor inward inside r_in or outward beyond r_out: no slab is met there (a
+ * photon has no apoapsis outside the photon sphere). */
+static double layer_step_cap(const umb_ray *ray, const umb_trace_opts *opts, double H,
+                             double phi, umb_binet_state y)
+{
+    if (!(y.u > 0.0))
+        return INFINITY;
+    const double r = 1.0 / y.u;
+    if ((r < opts->r_in && y.w > 0.0 && r > 3.0) || (r > opts->r_out && y.w < 0.0))
+        return INFINITY;
+    double zc, dzc;
+    zeta(ray, phi, &zc, &dzc);
+    const double z = zc * r;
+    const double dz = dzc * r - zc * y.w * r * r; /* dz/dphi */
+    if (!(fabs(dz) > 0.0))
+        return INFINITY;
+    if (fabs(z) < 5.0 * H) {
+        /* In the slab the disk's edges are sharp: approach them in steps of 0.25 H in r too,
+         * or Simpson's rule (whose nodes see the edge as a step) draws them jagged. */
+        const double dr = fabs(y.w) * r * r, edge = fmin(fabs(r - opts->r_in), fabs(r - opts->r_out));
+        const double cap_r = dr > 0.0 ? fmax(0.25 * H, edge - H) / dr : INFINITY;
+        return fmin(0.4 * H / fabs(dz), cap_r);
+    }
+    if (z * dz > 0.0)
+        return INFINITY;
+    return fmax(0.4 * H, fabs(z) - 5.0 * H) / fabs(dz);
+}
+
 void umb_trace(const umb_ray *ray, const umb_trace_opts *opts, umb_trace_result *res)
 {
+    umb_trace_layer(ray, opts, NULL, res);
+}
+
+void umb_trace_layer(const umb_ray *ray, const umb_trace_opts *opts, const umb_layer *layer,
+                     umb_trace_result *res)
+{
     umb_trace_result_reset(res, ray->u0);
+    /* a soft disk has no plane to stop at; without a disk there is nothing to integrate */
+    if (layer && !(opts->disk && layer->thickness > 0.0))
+        layer = NULL;
     if (ray->radial) {
         trace_radial(ray, res);
         return;
@@ -146,6 +224,8 @@ void umb_trace(const umb_ray *ray, const umb_trace_opts *opts, umb_trace_result 
             break;
         }
         double h_try = fmin(h, h_max);
+        if (layer)
+            h_try = fmin(h_try, layer_step_cap(ray, opts, layer->thickness, phi, y));
         int to_cross = 0;
         if (crossings && phi + h_try >= phi_cross) {
             h_try = phi_cross - phi;
@@ -198,10 +278,13 @@ void umb_trace(const umb_ray *ray, const umb_trace_opts *opts, umb_trace_result 
         }
         if (y.w > 0.0 && y1.w <= 0.0)
             passed_periapsis = 1;
+        /* Midpoint state from the cubic Hermite interpolant (u' = w, w' = u(3u - 1) known) */
+        const double d0 = y.u * (3.0 * y.u - 1.0), d1 = y1.u * (3.0 * y1.u - 1.0);
+        const double wm = 0.5 * (y.w + y1.w) + h_try * (d0 - d1) / 8.0;
+        const double um = 0.5 * (y.u + y1.u) + h_try * (y.w - y1.w) / 8.0;
+        const double G0 = G;
         if (timed) {
-            /* Simpson's rule with the midpoint w from the cubic Hermite interpolant (w' known) */
-            const double d0 = y.u * (3.0 * y.u - 1.0), d1 = y1.u * (3.0 * y1.u - 1.0);
-            const double wm = 0.5 * (y.w + y1.w) + h_try * (d0 - d1) / 8.0;
+            /* Simpson's rule on dG/dphi = b / (1 + b w) */
             const double b = ray->b;
             const double f0 = 1.0 + b * y.w, fm = 1.0 + b * wm, f1 = 1.0 + b * y1.w;
             if (f0 > 1e-12 && fm > 1e-12 && f1 > 1e-12)
@@ -209,27 +292,58 @@ void umb_trace(const umb_ray *ray, const umb_trace_opts *opts, umb_trace_result 
             else
                 G_ok = 0; /* outgoing toward infinity: its time is not needed (nor finite) */
         }
+        if (layer) {
+            /* Simpson's rule on the Gaussian; the step cap keeps |dz| <= 0.4 H */
+            const double H = layer->thickness;
+            const double col =
+                h_try / 6.0 *
+                (layer_density(ray, opts, H, phi, y.u) +
+                 4.0 * layer_density(ray, opts, H, phi + 0.5 * h_try, um) +
+                 layer_density(ray, opts, H, phi + h_try, y1.u));
+            if (col > 0.0) {
+                umb_layer_segment seg;
+                double p[3];
+                seg.r = 1.0 / um;
+                umb_ray_point(ray, phi + 0.5 * h_try, p);
+                seg.azimuth = atan2(p[1], p[0]);
+                seg.outgoing = wm < 0.0;
+                seg.column = col;
+                seg.order = res->order;
+                seg.time_valid = timed && G_ok;
+                seg.t_emit = seg.time_valid ? emission_time(ray, 0.5 * (G0 + G), seg.r) : 0.0;
+                seg.r_ends[0] = 1.0 / y.u;
+                seg.r_ends[1] = 1.0 / y1.u;
+                seg.t_ends[0] = seg.time_valid ? emission_time(ray, G0, seg.r_ends[0]) : 0.0;
+                seg.t_ends[1] = seg.time_valid ? emission_time(ray, G, seg.r_ends[1]) : 0.0;
+                if (layer->segment(layer->ctx, &seg)) {
+                    res->hit = UMB_HIT_DISK;
+                    res->r_hit = seg.r;
+                    res->phi_end = phi + 0.5 * h_try;
+                    res->outgoing_at_hit = seg.outgoing;
+                    res->t_emit = seg.t_emit;
+                    res->time_valid = seg.time_valid;
+                    r_end = fmin(seg.r, 1.0 / y1.u);
+                    if (y.w > 0.0 && y1.w <= 0.0)
+                        passed_periapsis = 1;
+                    y = y1;
+                    break;
+                }
+            }
+        }
         phi += h_try;
         y = y1;
         h = h_next;
 
         if (to_cross) {
             const double r = 1.0 / y.u;
-            if (opts->disk && r >= opts->r_in && r <= opts->r_out) {
+            if (!layer && opts->disk && r >= opts->r_in && r <= opts->r_out) {
                 res->hit = UMB_HIT_DISK;
                 res->r_hit = r;
                 res->phi_end = phi;
                 res->outgoing_at_hit = y.w < 0.0;
                 r_end = r;
                 if (timed && G_ok) {
-                    /* t = G - r_*(r) + r_*(r_0); a start at infinity drops the constant r_*(inf) */
-                    const double rstar = r + 2.0 * log(fmax(r / 2.0 - 1.0, 1e-300));
-                    double t = G - rstar;
-                    if (ray->u0 > 0.0) {
-                        const double r0 = 1.0 / ray->u0;
-                        t += r0 + 2.0 * log(r0 / 2.0 - 1.0);
-                    }
-                    res->t_emit = -t; /* emitted a time t before it is received */
+                    res->t_emit = emission_time(ray, G, r);
                     res->time_valid = 1;
                 }
                 break;

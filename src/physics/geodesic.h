@@ -69,12 +69,49 @@ typedef struct {
     int time_valid;
 } umb_trace_result;
 
+/*
+ * The soft disk (disk.thickness > 0): instead of stopping at the plane, a tracer given a layer
+ * follows the ray through a Gaussian slab around it and reports, step by step, the column
+ *     C = integral of exp(-z^2 / 2H^2) dlambda,   z = r cos(theta),
+ * over the step (lambda the affine parameter of the ray's own normalisation: E = 1 in umb_trace,
+ * camera-measured energy 1 in umb_kerr_trace), counted only where r_in <= r <= r_out. The
+ * caller turns C into optical depth and emission (it knows the gas: C times the gas-frame
+ * photon energy times the absorption coefficient is dtau, Rybicki and Lightman 1979 eq. 1.29
+ * in invariant form) and answers whether the ray is finished (transmittance negligible).
+ * Steps are kept short enough in the slab (|dz| <= 0.4 H) for Simpson's rule on the Gaussian.
+ */
+typedef struct {
+    double r;               /* radius at the step's midpoint, M */
+    double azimuth;         /* Boyer-Lindquist phi there, radians */
+    int outgoing;           /* the backward ray moves outward there (as outgoing_at_hit) */
+    double column;          /* C over the step, M */
+    int order;              /* equatorial crossings before the midpoint */
+    double t_emit;          /* emission time at the midpoint (when time_valid; as t_emit) */
+    int time_valid;
+    double r_ends[2];       /* r at the step's start and end (to place a point inside it) */
+    double t_ends[2];       /* emission time at both ends (when time_valid) */
+} umb_layer_segment;
+
+typedef struct {
+    double thickness;       /* Gaussian scale height H, M (> 0) */
+    /* Called for each step with C > 0, in order from the camera; returns 1 to end the ray. */
+    int (*segment)(void *ctx, const umb_layer_segment *s);
+    void *ctx;
+} umb_layer;
+
 /* Resets every field: unresolved, nothing met, rmin = the start radius 1/u0 (INFINITY for 0).
  * Shared by the tracers (Binet, closed form, seed, Kerr) so none leaves a field unset. */
 void umb_trace_result_reset(umb_trace_result *res, double u0);
 
 /* Traces one ray. Pure function of its arguments; allocation-free, thread-safe. */
 void umb_trace(const umb_ray *ray, const umb_trace_opts *opts, umb_trace_result *res);
+
+/* The same through a soft disk (dopri5 and rk4 only; layer may be NULL: umb_trace). The ray
+ * is not stopped by the plane: its crossings are counted, its segments reported to the layer;
+ * it ends on the horizon, at infinity, or when the layer says so (then hit = UMB_HIT_DISK with
+ * r_hit, hit_azimuth, outgoing_at_hit and t_emit of that last segment). */
+void umb_trace_layer(const umb_ray *ray, const umb_trace_opts *opts, const umb_layer *layer,
+                     umb_trace_result *res);
 
 /* First swept angle phi > 0 at which the orbit plane meets z = 0, or -1 if the orbit lies in
  * the plane; the later crossings follow every pi. */

@@ -12,6 +12,7 @@
 #include "physics/kerr.h"
 
 #include <math.h>
+#include <stddef.h>
 
 #define NY 9
 #define CAPTURE_EPS 1e-9 /* capture at r <= r+ (1 + CAPTURE_EPS) */
@@ -378,9 +379,57 @@ static void drifts(const kerr_ctx *k, const double *y, double *dr, double *da)
 
 enum { EV_NONE, EV_CROSS, EV_ESCAPE, EV_CAPTURE };
 
+/* The soft disk's slab (geodesic.h, umb_layer): z = r n_z, and in Mino time dlambda = Sigma
+ * dsigma with Sigma = r^2 + a^2 cos^2(theta) (Carter 1968), so the column's integrand is
+ * exp(-z^2 / 2H^2) Sigma, zero off the disk's radii. */
+static double layer_density(const kerr_ctx *k, const umb_trace_opts *opts, double H, double u,
+                            double nz)
+{
+    if (!(u > 0.0))
+        return 0.0;
+    const double r = 1.0 / u;
+    if (r < opts->r_in || r > opts->r_out)
+        return 0.0;
+    const double x = nz * r / H;
+    return exp(-0.5 * x * x) * (r * r + k->a2 * nz * nz);
+}
+
+/* As in geodesic.c: a step that moves z by at most 0.4 H in the slab (|z| < 5 H), or stops
+ * about 5 H short of it when approaching (linear forecast from dz/dsigma = n_z'/u - n_z u'/u^2);
+ * no cap moving away from the plane, inward inside r_in (beyond the photon orbits) or outward
+ * beyond r_out. */
+static double layer_step_cap(const umb_trace_opts *opts, double H, const double *y)
+{
+    const double u = y[0];
+    if (!(u > 0.0))
+        return INFINITY;
+    const double r = 1.0 / u;
+    if ((r < opts->r_in && y[1] > 0.0 && r > 4.0) || (r > opts->r_out && y[1] < 0.0))
+        return INFINITY;
+    const double z = y[4] * r, dz = y[7] * r - y[4] * y[1] * r * r;
+    if (!(fabs(dz) > 0.0))
+        return INFINITY;
+    if (fabs(z) < 5.0 * H) { /* and the sharp radial edges in steps of 0.25 H (geodesic.c) */
+        const double dr = fabs(y[1]) * r * r, edge = fmin(fabs(r - opts->r_in), fabs(r - opts->r_out));
+        const double cap_r = dr > 0.0 ? fmax(0.25 * H, edge - H) / dr : INFINITY;
+        return fmin(0.4 * H / fabs(dz), cap_r);
+    }
+    if (z * dz > 0.0)
+        return INFINITY;
+    return fmax(0.4 * H, fabs(z) - 5.0 * H) / fabs(dz);
+}
+
 void umb_kerr_trace(const umb_kerr_ray *ray, const umb_trace_opts *opts, umb_trace_result *res,
                     umb_kerr_detail *det)
 {
+    umb_kerr_trace_layer(ray, opts, NULL, res, det);
+}
+
+void umb_kerr_trace_layer(const umb_kerr_ray *ray, const umb_trace_opts *opts,
+                          const umb_layer *layer, umb_trace_result *res, umb_kerr_detail *det)
+{
+    if (layer && !(opts->disk && layer->thickness > 0.0))
+        layer = NULL;
     umb_kerr_detail dd;
     if (!det)
         det = &dd;
@@ -450,7 +499,9 @@ void umb_kerr_trace(const umb_kerr_ray *ray, const umb_trace_opts *opts, umb_tra
             res->hit = UMB_HIT_UNRESOLVED;
             break;
         }
-        const double ht = fmin(h, h_max);
+        double ht = fmin(h, h_max);
+        if (layer)
+            ht = fmin(ht, layer_step_cap(opts, layer->thickness, y));
         double y1[NY], k7[NY];
         res->steps++;
         const double err = dopri5(&k, y, k1, ht, tol, nerr, y1, k7);
@@ -516,6 +567,42 @@ void umb_kerr_trace(const umb_kerr_ray *ray, const umb_trace_opts *opts, umb_tra
             const double ut = turning_point(&k, v, hs * (fabs(y[1]) + fabs(y1[1])) + 1e-12 * v);
             res->rmin = fmin(res->rmin, 1.0 / ut);
         }
+        if (layer && ev != EV_ESCAPE) {
+            /* Simpson's rule over the step, the midpoint from the cubic Hermite interpolant */
+            double ym[NY];
+            for (int i = 0; i < NY; i++)
+                ym[i] = 0.5 * (y[i] + y1[i]) + hs * (k1[i] - k7[i]) / 8.0;
+            const double H = layer->thickness;
+            const double col = hs / 6.0 *
+                               (layer_density(&k, opts, H, y[0], y[4]) +
+                                4.0 * layer_density(&k, opts, H, ym[0], ym[4]) +
+                                layer_density(&k, opts, H, y1[0], y1[4]));
+            if (col > 0.0) {
+                umb_layer_segment seg;
+                const double c = cos(ym[8]), sn = sin(ym[8]);
+                seg.r = 1.0 / ym[0];
+                seg.azimuth = atan2(sn * ym[2] + c * ym[3], c * ym[2] - sn * ym[3]);
+                seg.outgoing = ym[1] < 0.0;
+                seg.column = col;
+                seg.order = res->order;
+                seg.t_emit = 0.0;
+                seg.time_valid = 0;
+                seg.r_ends[0] = 1.0 / y[0];
+                seg.r_ends[1] = 1.0 / y1[0];
+                seg.t_ends[0] = seg.t_ends[1] = 0.0;
+                if (layer->segment(layer->ctx, &seg)) {
+                    res->hit = UMB_HIT_DISK;
+                    res->r_hit = seg.r;
+                    res->outgoing_at_hit = seg.outgoing;
+                    res->hit_azimuth = seg.azimuth;
+                    res->t_emit = seg.t_emit;
+                    res->time_valid = seg.time_valid;
+                    r_end = fmin(seg.r, 1.0 / y1[0]);
+                    sigma += 0.5 * hs;
+                    break;
+                }
+            }
+        }
         for (int i = 0; i < NY; i++)
             y[i] = y1[i], k1[i] = k7[i];
         sigma += hs;
@@ -544,7 +631,7 @@ void umb_kerr_trace(const umb_kerr_ray *ray, const umb_trace_opts *opts, umb_tra
             const double r = 1.0 / y[0];
             if (det->n_cross < UMB_KERR_CROSS_MAX)
                 det->r_cross[det->n_cross++] = r;
-            if (opts->disk && r >= opts->r_in && r <= opts->r_out) {
+            if (!layer && opts->disk && r >= opts->r_in && r <= opts->r_out) {
                 res->hit = UMB_HIT_DISK;
                 res->r_hit = r;
                 res->outgoing_at_hit = y[1] < 0.0;

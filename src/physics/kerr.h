@@ -123,6 +123,12 @@ void umb_kerr_zamo_frame(double a, double r, double theta, double *lapse, double
 void umb_kerr_trace(const umb_kerr_ray *ray, const umb_trace_opts *opts, umb_trace_result *res,
                     umb_kerr_detail *det);
 
+/* The same through a soft disk (geodesic.h, umb_layer; NULL: umb_kerr_trace): the plane does
+ * not stop the ray, its crossings are counted and its segments reported; it ends on the
+ * horizon, at infinity, or when the layer says so (hit = UMB_HIT_DISK, fields of that segment). */
+void umb_kerr_trace_layer(const umb_kerr_ray *ray, const umb_trace_opts *opts,
+                          const umb_layer *layer, umb_trace_result *res, umb_kerr_detail *det);
+
 /* ---- Shadow helpers (Bardeen 1973; tests and overlays) ---- */
 
 /* Equatorial circular photon orbits r = 2 (1 + cos(2/3 arccos(-+|a|))): r_lo co-rotates with

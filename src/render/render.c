@@ -53,6 +53,9 @@ typedef struct {
     double time;                  /* scene time, s */
     double footprint;             /* sky footprint of a beauty sample, rad (see umb_render) */
     unsigned aovs;
+    int thick;                    /* disk.thickness > 0: the soft slab (thickness.md) */
+    double thickness;             /* its Gaussian scale height H, M */
+    double alpha0;                /* mid-plane absorption coefficient, 1/M */
 } render_ctx;
 
 /* Traces one camera ray: spin 0 takes the Schwarzschild path, so no scene pays for Kerr. */
@@ -134,6 +137,153 @@ static void shade(const render_ctx *c, const umb_camera_ray *cr, const umb_trace
     umb_blackbody_xyz_table(&c->xyz_table, *t_obs, c->ln_scale, xyz);
     umb_xyz_to_acescg(xyz, rgb);
     rgba[0] = rgb[0], rgba[1] = rgb[1], rgba[2] = rgb[2];
+}
+
+/* Where a ray's spectrum goes: pixel i of img (bins > 0) with weight w; img NULL: nowhere. */
+typedef struct {
+    umb_image *img;
+    size_t i, npix;
+    double w;
+} spec_sink;
+
+static void add_spectrum(const render_ctx *c, umb_image *img, size_t i, size_t npix,
+                         double t_obs, double w);
+
+/*
+ * The soft disk (thickness.md). The gas is a vertically isothermal Gaussian slab in LTE with
+ * grey absorption, alpha = alpha0 exp(-z^2 / 2H^2), source function B_nu(T(r)); it moves with
+ * the equatorial circular velocity of its radius (H << r). Along the backward ray the
+ * invariant transfer equation d(I_nu/nu^3)/dtau = S_nu/nu^3 - I_nu/nu^3 (Rybicki and Lightman
+ * 1979, eq. 1.29 and 4.95) integrates to
+ *     I_obs(nu) = sum over segments  e^-tau_before (1 - e^-dtau) B_nu(g T),
+ * with dtau = alpha0 E_gas C for a segment's column C (geodesic.h): each segment adds a
+ * blackbody at g T, weighted by its own opacity and the transmittance in front of it, so the
+ * higher-order images add up behind the translucent first one. A = 1 - transmittance.
+ * Consecutive segments whose g T agree to 1e-3 are summed as one blackbody at their weighted
+ * mean (the colour integral is ~10 us; the mixture differs from it by ~1e-5).
+ */
+#define SLAB_TRANS_MIN 1e-6 /* transmittance below which nothing behind is visible */
+#define SLAB_MERGE 1e-3
+
+typedef struct {
+    const render_ctx *c;
+    const umb_camera_ray *cr;
+    const spec_sink *spec;
+    double tau, trans;            /* optical depth and e^-tau in front of the next segment */
+    double xyz[3];                /* emission so far (exposure applied) */
+    double bw, bt;                /* pending bundle: weight and mean observed temperature */
+    int ph;                       /* the photosphere (tau = 1) was reached: */
+    umb_trace_result at;          /* ... its hit fields (r_hit, order, azimuth, time) */
+    double ph_g, ph_delta;
+} slab;
+
+static void slab_flush(slab *L)
+{
+    if (!(L->bw > 0.0))
+        return;
+    double xyz[3];
+    umb_blackbody_xyz_table(&L->c->xyz_table, L->bt, L->c->ln_scale, xyz);
+    for (int k = 0; k < 3; k++)
+        L->xyz[k] += L->bw * xyz[k];
+    if (L->spec && L->spec->img)
+        add_spectrum(L->c, L->spec->img, L->spec->i, L->spec->npix, L->bt, L->bw * L->spec->w);
+    L->bw = L->bt = 0.0;
+}
+
+static int slab_segment(void *ctx, const umb_layer_segment *s)
+{
+    slab *L = ctx;
+    const render_ctx *c = L->c;
+    umb_trace_result at;
+    umb_trace_result_reset(&at, 0.0);
+    at.hit = UMB_HIT_DISK;
+    at.r_hit = s->r;
+    at.hit_azimuth = s->azimuth;
+    at.outgoing_at_hit = s->outgoing;
+    at.order = s->order;
+    at.t_emit = s->t_emit;
+    at.time_valid = s->time_valid;
+    double g, delta, t_emit;
+    disk_emission(c, L->cr, &at, &g, &delta, &t_emit);
+    if (!(g > 0.0) || !isfinite(g))
+        return 0;
+    /* The gas-frame photon energy in the ray's normalisation (geodesic.h): Schwarzschild rays
+     * have E = 1, so E_gas = nu_gas = nu_obs / g; Kerr rays are 1 at the camera, E_gas = 1/g. */
+    const double e_gas = c->cam.kerr ? 1.0 / g : c->cam.nu_obs / g;
+    const double dtau = c->alpha0 * e_gas * s->column;
+    const double w = -L->trans * expm1(-dtau);
+    if (!L->ph && L->tau + dtau >= 1.0) {
+        /* tau = 1 inside the segment: placed linearly in tau between its ends */
+        const double f = (1.0 - L->tau) / dtau;
+        L->ph = 1;
+        L->at = at;
+        L->at.r_hit = s->r_ends[0] + f * (s->r_ends[1] - s->r_ends[0]);
+        L->at.t_emit = s->t_ends[0] + f * (s->t_ends[1] - s->t_ends[0]);
+        L->ph_g = g;
+        L->ph_delta = delta;
+    }
+    L->tau += dtau;
+    L->trans *= exp(-dtau);
+    const double t_obs = g * t_emit;
+    if (t_obs > 0.0 && w > 0.0) {
+        if (L->bw > 0.0 && fabs(t_obs - L->bt) > SLAB_MERGE * L->bt)
+            slab_flush(L);
+        L->bt = (L->bt * L->bw + t_obs * w) / (L->bw + w);
+        L->bw += w;
+    }
+    return L->trans < SLAB_TRANS_MIN;
+}
+
+/* Traces and shades one camera ray: its beauty (rgba), g and delta for the AOVs, and its
+ * spectrum into spec (may be NULL). The thin disk stops at the plane; the soft one is
+ * integrated through, and res then describes its photosphere (tau = 1) when there is one. */
+static void render_ray(const render_ctx *c, const umb_camera_ray *cr, const umb_trace_opts *o,
+                       const spec_sink *spec, umb_trace_result *res, double rgba[4], double *g,
+                       double *delta)
+{
+    if (!c->thick) {
+        double t_obs;
+        trace(c, cr, o, res);
+        shade(c, cr, res, rgba, g, delta, &t_obs);
+        if (spec && spec->img)
+            add_spectrum(c, spec->img, spec->i, spec->npix, t_obs, spec->w);
+        return;
+    }
+    slab L;
+    memset(&L, 0, sizeof L);
+    L.c = c;
+    L.cr = cr;
+    L.spec = spec;
+    L.trans = 1.0;
+    const umb_layer layer = {c->thickness, slab_segment, &L};
+    if (c->cam.kerr)
+        umb_kerr_trace_layer(&cr->kray, o, &layer, res, NULL);
+    else
+        umb_trace_layer(&cr->ray, o, &layer, res);
+    slab_flush(&L);
+    double rgb[3];
+    umb_xyz_to_acescg(L.xyz, rgb);
+    for (int k = 0; k < 3; k++)
+        rgba[k] = rgb[k];
+    rgba[3] = res->hit == UMB_HIT_HORIZON ? 1.0 : 1.0 - L.trans;
+    if (res->hit == UMB_HIT_SKY && c->sky_on && res->dir_valid && L.trans >= SLAB_TRANS_MIN) {
+        double sky[4], gs, ds, ts;
+        shade(c, cr, res, sky, &gs, &ds, &ts);
+        for (int k = 0; k < 3; k++)
+            rgba[k] += L.trans * sky[k];
+    }
+    *g = *delta = 0.0;
+    if (L.ph) { /* the AOVs describe where the ray's optical depth reaches 1 */
+        res->hit = UMB_HIT_DISK;
+        res->r_hit = L.at.r_hit;
+        res->order = L.at.order;
+        res->hit_azimuth = L.at.hit_azimuth;
+        res->outgoing_at_hit = L.at.outgoing_at_hit;
+        res->t_emit = L.at.t_emit;
+        res->time_valid = L.at.time_valid;
+        *g = L.ph_g;
+        *delta = L.ph_delta;
+    }
 }
 
 /* Work and outcome counts of a set of rays (per thread, merged at the end). */
@@ -256,7 +406,7 @@ static void estimate_error(const render_ctx *c, umb_image *img)
     umb_trace_opts ref = c->centre_opts;
     /* The reference is exact (the closed form) or two decades tighter than the render. */
     const double tight = fmin(1e-13, 0.01 * c->centre_opts.tolerance);
-    if (c->cam.kerr || ref.method == UMB_INTEGRATOR_ANALYTIC) {
+    if (c->cam.kerr || c->thick || ref.method == UMB_INTEGRATOR_ANALYTIC) {
         ref.method = UMB_INTEGRATOR_DOPRI5;
         ref.tolerance = tight;
         snprintf(e->reference, sizeof e->reference, "dopri5 %.0e", tight);
@@ -279,19 +429,17 @@ static void estimate_error(const render_ctx *c, umb_image *img)
         const size_t i = n == npix ? k : (size_t)(splitmix64(0x756D627261ull + k) % npix);
         umb_camera_ray cr;
         umb_trace_result r0, r1;
-        double rgba[4], g0, d0, g1, d1, t;
+        double rgba[4], g0, d0, g1, d1;
         umb_camera_generate(&c->cam, i % img->width + 0.5, i / img->width + 0.5, &cr);
         /* re-traced in double: the file's float32 values would hide errors below 1e-7 */
-        trace(c, &cr, &c->centre_opts, &r0);
-        trace(c, &cr, &ref, &r1);
+        render_ray(c, &cr, &c->centre_opts, NULL, &r0, rgba, &g0, &d0);
+        render_ray(c, &cr, &ref, NULL, &r1, rgba, &g1, &d1);
         if (r0.hit != r1.hit) {
             mismatch++;
             for (int ch = 0; ch < UMB_CH_COUNT; ch++)
                 diff[ch * n + k] = NAN;
             continue;
         }
-        shade(c, &cr, &r0, rgba, &g0, &d0, &t);
-        shade(c, &cr, &r1, rgba, &g1, &d1, &t);
         double v0[UMB_CH_COUNT], v1[UMB_CH_COUNT];
         aov_values(c, &cr, &r0, g0, d0, v0);
         aov_values(c, &cr, &r1, g1, d1, v1);
@@ -299,7 +447,8 @@ static void estimate_error(const render_ctx *c, umb_image *img)
          * tighter than the render. Compared only where both have a time (disk hits). */
         if (time_ref && r1.hit == UMB_HIT_DISK) {
             umb_trace_result r2;
-            trace(c, &cr, &tref, &r2);
+            double g2, d2;
+            render_ray(c, &cr, &tref, NULL, &r2, rgba, &g2, &d2);
             if (r2.hit == UMB_HIT_DISK && r2.time_valid)
                 v1[UMB_CH_TIME] = r2.t_emit;
         }
@@ -461,6 +610,11 @@ int umb_render(const umb_scene *sc, int threads, umb_image *img, umb_progress_fn
                                 : 2.0 * c.cam.half_w / sc->image.width / sqrt(UMB_PI) /
                                       sqrt((double)sc->image.samples);
     c.aovs = sc->output.aovs;
+    /* The soft disk: alpha0 from the optical depth surface to mid-plane, tau_mid = integral
+     * of alpha0 exp(-z^2/2H^2) dz over z > 0 = alpha0 H sqrt(pi/2). */
+    c.thick = sc->disk.enabled && sc->disk.thickness > 0.0;
+    c.thickness = sc->disk.thickness;
+    c.alpha0 = c.thick ? sc->disk.opacity / (c.thickness * sqrt(0.5 * UMB_PI)) : 0.0;
     img->exposure = umb_render_exposure(sc);
     c.ln_scale = img->exposure * UMB_LN2;
     umb_xyz_table_init(&c.xyz_table);
@@ -492,32 +646,29 @@ int umb_render(const umb_scene *sc, int threads, umb_image *img, umb_progress_fn
                 double acc[4] = {0, 0, 0, 0};
                 umb_camera_ray cr;
                 umb_trace_result res;
-                double rgba[4], g, delta, t_obs;
+                double rgba[4], g, delta;
                 if (centre_for_aovs || centre_is_beauty) {
+                    const spec_sink sp = {centre_is_beauty ? img : NULL, i, npix, 1.0};
                     umb_camera_generate(&c.cam, x + 0.5, y + 0.5, &cr);
-                    trace(&c, &cr, &c.centre_opts, &res);
+                    render_ray(&c, &cr, &c.centre_opts, &sp, &res, rgba, &g, &delta);
                     count_ray(&mine, &res);
-                    shade(&c, &cr, &res, rgba, &g, &delta, &t_obs);
                     if (centre_for_aovs)
                         store_aovs(&c, img, i, &cr, &res, g, delta);
-                    if (centre_is_beauty) {
+                    if (centre_is_beauty)
                         for (int k = 0; k < 4; k++)
                             acc[k] = rgba[k];
-                        add_spectrum(&c, img, i, npix, t_obs, 1.0);
-                    }
                 }
                 if (!centre_is_beauty) {
                     /* Stratified: a rank-1 (Fibonacci) lattice, one point per column stratum. */
                     for (int s = 0; s < N; s++) {
                         const double sx = (s + 0.5) / N;
                         const double sy = fmod((s + 0.5) * 0.6180339887498949, 1.0);
+                        const spec_sink sp = {img, i, npix, 1.0 / N};
                         umb_camera_generate(&c.cam, x + sx, y + sy, &cr);
-                        trace(&c, &cr, &c.beauty_opts, &res);
+                        render_ray(&c, &cr, &c.beauty_opts, &sp, &res, rgba, &g, &delta);
                         count_ray(&mine, &res);
-                        shade(&c, &cr, &res, rgba, &g, &delta, &t_obs);
                         for (int k = 0; k < 4; k++)
                             acc[k] += rgba[k] / N;
-                        add_spectrum(&c, img, i, npix, t_obs, 1.0 / N);
                     }
                 }
                 for (int k = 0; k < 4; k++)

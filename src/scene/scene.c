@@ -146,6 +146,15 @@ static const key_spec schema[] = {
                 "of scene time (the original design used 36)",
      .bounds = LO_EXC | HI_INC, .lo = 0, .hi = 1e9, AT(disk.turbulence_cycle)},
 
+    {.key = "disk.thickness", .type = T_FLOAT, .def = "0", .allowed = "0 to 100 M",
+     .meaning = "Gaussian scale height H of a soft disk, in M: emission and absorption through "
+                "the slab, so its images add up (docs/thickness.md); 0 is the opaque plane",
+     .bounds = LO_INC | HI_INC, .lo = 0, .hi = 100, AT(disk.thickness)},
+    {.key = "disk.opacity", .type = T_FLOAT, .def = "1", .allowed = "> 0 and <= 1e12",
+     .meaning = "optical depth from the soft disk's surface to its mid-plane (grey absorption; "
+                "only with disk.thickness > 0)",
+     .bounds = LO_EXC | HI_INC, .lo = 0, .hi = 1e12, AT(disk.opacity)},
+
     {.key = "integrator.method", .type = T_ENUM, .def = "dopri5", .words = method_words,
      .meaning = "geodesic integrator: dopri5 adaptive Dormand-Prince 5(4), rk4 fixed step "
                 "(integrator.step), seed (the original design's 125-step semi-implicit Euler, "
@@ -726,6 +735,16 @@ static int check_supported(const ctx *c, const umb_scene *s, const umb_ynode *co
                       "dopri5)",
                       method_words[s->integrator.method],
                       fmt_double(s->spacetime.spin, v, sizeof v));
+    }
+    /* The slab is integrated along the steps; the closed form and the seed have none. */
+    if (s->disk.enabled && s->disk.thickness > 0.0 &&
+        (s->integrator.method == UMB_METHOD_ANALYTIC || s->integrator.method == UMB_METHOD_SEED)) {
+        const umb_ynode *n = found[key_index("integrator.method")];
+        return failat(c, n ? n->origin : ORIGIN_DEFAULT, n ? n->line : 0,
+                      "integrator.method: %s cannot integrate a soft disk (disk.thickness %s; "
+                      "allowed: dopri5 or rk4)",
+                      method_words[s->integrator.method],
+                      fmt_double(s->disk.thickness, v, sizeof v));
     }
     return 0;
 }

@@ -48,6 +48,8 @@ typedef struct {
         double turbulence_strength;/* RMS of ln(T factor) */
         int turbulence_seed;
         double turbulence_cycle;   /* s, crossfade period */
+        double thickness;          /* M, Gaussian scale height; 0: the opaque plane */
+        double opacity;            /* optical depth, surface to mid-plane */
     } disk;
     struct {
         umb_sky_kind model;        /* what escaped rays see */
