@@ -49,6 +49,9 @@ expect_refusal "inner beyond outer" "edges.yaml:" "disk.outer" "disk.inner" -- "
 expect_refusal "NaN" "camera.inclination" "nan" -- "$T/small.yaml" --set camera.inclination=.nan
 expect_refusal "unknown AOV" "output.aovs" "bogus" -- "$T/small.yaml" --set 'output.aovs=[rmin,bogus]'
 expect_refusal "unknown method" "integrator.method" -- "$T/small.yaml" --set integrator.method=euler
+expect_refusal "soft disk with the closed form" "integrator.method" "analytic" "dopri5 or rk4" -- "$T/small.yaml" --set disk.thickness=0.1 --set integrator.method=analytic
+expect_refusal "negative thickness" "disk.thickness" "0 to 100" -- "$T/small.yaml" --set disk.thickness=-1
+expect_refusal "zero opacity" "disk.opacity" "> 0" -- "$T/small.yaml" --set disk.opacity=0
 expect_refusal "missing scene file" "nonexistent.yaml" -- "$T/nonexistent.yaml"
 expect_refusal "unwritable output directory" "no/such/dir" "cannot write" -- "$T/small.yaml" -o "$T/no/such/dir/x.exr"
 expect_refusal "bad --threads" "--threads" -- "$T/small.yaml" --threads zero

@@ -134,11 +134,16 @@ static double layer_density(const umb_ray *ray, const umb_trace_opts *opts, doub
     return exp(-0.5 * x * x) / (u * u * ray->b);
 }
 
-/* The largest step in phi from (phi, y) that moves z by at most 0.4 H inside the slab
- * (|z| < 5 H, where the Gaussian is above 4e-6), or that stops about 5 H short of it when
- * approaching (a linear forecast from dz/dphi; the next steps refine it). No cap moving away
- * from the plane, nor inward inside r_in or outward beyond r_out: no slab is met there (a
- * photon has no apoapsis outside the photon sphere). */
+/*
+ * The largest step in phi from (phi, y) that keeps Simpson's rule on the slab accurate:
+ *  - far from the plane, z/r = zeta moves at most at |zeta'| <= R_z (the amplitude of zeta), so
+ *    the step may not bring zeta into the zone |zeta| < 6 H / r_in (the slab's angular extent,
+ *    r >= r_in) faster than that (a bound, not a forecast: z can turn back toward the plane);
+ *  - in the zone, |dz| <= 0.4 H per step while |z| < 6 H (the Gaussian is 1.5e-8 there), else a
+ *    step that stops about 6 H short of the slab, and the disk's sharp radial edges approached
+ *    in steps of 0.25 H in r (Simpson's nodes see an edge as a step and would draw it jagged);
+ *  - no cap inward inside r_in (beyond the photon sphere) or outward beyond r_out: no slab is met.
+ */
 static double layer_step_cap(const umb_ray *ray, const umb_trace_opts *opts, double H,
                              double phi, umb_binet_state y)
 {
@@ -149,20 +154,19 @@ static double layer_step_cap(const umb_ray *ray, const umb_trace_opts *opts, dou
         return INFINITY;
     double zc, dzc;
     zeta(ray, phi, &zc, &dzc);
+    const double rz = hypot(ray->ex[2], ray->ey[2]), zone = 6.0 * H / opts->r_in;
+    if (fabs(zc) > zone)
+        return fmax(fabs(zc) - zone, 0.1 * zone) / rz;
     const double z = zc * r;
-    const double dz = dzc * r - zc * y.w * r * r; /* dz/dphi */
-    if (!(fabs(dz) > 0.0))
+    const double rate = fmax(fabs(dzc * r - zc * y.w * r * r), fabs(dzc) * r); /* >= |dz/dphi| */
+    if (!(rate > 0.0))
         return INFINITY;
-    if (fabs(z) < 5.0 * H) {
-        /* In the slab the disk's edges are sharp: approach them in steps of 0.25 H in r too,
-         * or Simpson's rule (whose nodes see the edge as a step) draws them jagged. */
+    if (fabs(z) < 6.0 * H) {
         const double dr = fabs(y.w) * r * r, edge = fmin(fabs(r - opts->r_in), fabs(r - opts->r_out));
         const double cap_r = dr > 0.0 ? fmax(0.25 * H, edge - H) / dr : INFINITY;
-        return fmin(0.4 * H / fabs(dz), cap_r);
+        return fmin(0.4 * H / rate, cap_r);
     }
-    if (z * dz > 0.0)
-        return INFINITY;
-    return fmax(0.4 * H, fabs(z) - 5.0 * H) / fabs(dz);
+    return fmax(0.4 * H, fabs(z) - 6.0 * H) / rate;
 }
 
 void umb_trace(const umb_ray *ray, const umb_trace_opts *opts, umb_trace_result *res)
@@ -305,6 +309,7 @@ void umb_trace_layer(const umb_ray *ray, const umb_trace_opts *opts, const umb_l
                 double p[3];
                 seg.r = 1.0 / um;
                 umb_ray_point(ray, phi + 0.5 * h_try, p);
+                seg.z = p[2] * seg.r;
                 seg.azimuth = atan2(p[1], p[0]);
                 seg.outgoing = wm < 0.0;
                 seg.column = col;

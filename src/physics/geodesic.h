@@ -82,6 +82,7 @@ typedef struct {
  */
 typedef struct {
     double r;               /* radius at the step's midpoint, M */
+    double z;               /* height above the plane there, r cos(theta), M */
     double azimuth;         /* Boyer-Lindquist phi there, radians */
     int outgoing;           /* the backward ray moves outward there (as outgoing_at_hit) */
     double column;          /* C over the step, M */

@@ -394,11 +394,13 @@ static double layer_density(const kerr_ctx *k, const umb_trace_opts *opts, doubl
     return exp(-0.5 * x * x) * (r * r + k->a2 * nz * nz);
 }
 
-/* As in geodesic.c: a step that moves z by at most 0.4 H in the slab (|z| < 5 H), or stops
- * about 5 H short of it when approaching (linear forecast from dz/dsigma = n_z'/u - n_z u'/u^2);
- * no cap moving away from the plane, inward inside r_in (beyond the photon orbits) or outward
- * beyond r_out. */
-static double layer_step_cap(const umb_trace_opts *opts, double H, const double *y)
+/* As in geodesic.c (layer_step_cap there): n_z moves at most at |n'| <= omega_n, so the step
+ * may not bring it into the slab's zone |n_z| < 6 H / r_in faster than that; in the zone |dz|
+ * <= 0.4 H per step while |z| < 6 H (dz/dsigma = n_z' r - n_z u' r^2), else a stop about 6 H
+ * short, and the radial edges in steps of 0.25 H; no cap inward inside r_in (beyond the photon
+ * orbits) or outward beyond r_out. */
+static double layer_step_cap(const umb_trace_opts *opts, double H, double omega_n,
+                             const double *y)
 {
     const double u = y[0];
     if (!(u > 0.0))
@@ -406,17 +408,19 @@ static double layer_step_cap(const umb_trace_opts *opts, double H, const double 
     const double r = 1.0 / u;
     if ((r < opts->r_in && y[1] > 0.0 && r > 4.0) || (r > opts->r_out && y[1] < 0.0))
         return INFINITY;
-    const double z = y[4] * r, dz = y[7] * r - y[4] * y[1] * r * r;
-    if (!(fabs(dz) > 0.0))
+    const double zone = 6.0 * H / opts->r_in;
+    if (fabs(y[4]) > zone)
+        return fmax(fabs(y[4]) - zone, 0.1 * zone) / omega_n;
+    const double z = y[4] * r;
+    const double rate = fmax(fabs(y[7] * r - y[4] * y[1] * r * r), fabs(y[7]) * r);
+    if (!(rate > 0.0))
         return INFINITY;
-    if (fabs(z) < 5.0 * H) { /* and the sharp radial edges in steps of 0.25 H (geodesic.c) */
+    if (fabs(z) < 6.0 * H) {
         const double dr = fabs(y[1]) * r * r, edge = fmin(fabs(r - opts->r_in), fabs(r - opts->r_out));
         const double cap_r = dr > 0.0 ? fmax(0.25 * H, edge - H) / dr : INFINITY;
-        return fmin(0.4 * H / fabs(dz), cap_r);
+        return fmin(0.4 * H / rate, cap_r);
     }
-    if (z * dz > 0.0)
-        return INFINITY;
-    return fmax(0.4 * H, fabs(z) - 5.0 * H) / fabs(dz);
+    return fmax(0.4 * H, fabs(z) - 6.0 * H) / rate;
 }
 
 void umb_kerr_trace(const umb_kerr_ray *ray, const umb_trace_opts *opts, umb_trace_result *res,
@@ -501,7 +505,7 @@ void umb_kerr_trace_layer(const umb_kerr_ray *ray, const umb_trace_opts *opts,
         }
         double ht = fmin(h, h_max);
         if (layer)
-            ht = fmin(ht, layer_step_cap(opts, layer->thickness, y));
+            ht = fmin(ht, layer_step_cap(opts, layer->thickness, wn, y));
         double y1[NY], k7[NY];
         res->steps++;
         const double err = dopri5(&k, y, k1, ht, tol, nerr, y1, k7);
@@ -581,6 +585,7 @@ void umb_kerr_trace_layer(const umb_kerr_ray *ray, const umb_trace_opts *opts,
                 umb_layer_segment seg;
                 const double c = cos(ym[8]), sn = sin(ym[8]);
                 seg.r = 1.0 / ym[0];
+                seg.z = ym[4] * seg.r;
                 seg.azimuth = atan2(sn * ym[2] + c * ym[3], c * ym[2] - sn * ym[3]);
                 seg.outgoing = ym[1] < 0.0;
                 seg.column = col;
