@@ -344,6 +344,34 @@ static void test_colour(void)
     CHECK_NEAR(rgb[2], 1.0, 1e-5);
 }
 
+/* The tabulated XYZ (ln T grid, Catmull-Rom) against the direct sum, 0.2 K to 1e13 K; each
+ * exposure puts the value itself in range, so the comparison is relative. */
+static void test_colour_lut(void)
+{
+    static umb_xyz_lut lut;
+    umb_xyz_table t;
+    umb_xyz_table_init(&t);
+    umb_xyz_lut_init(&lut);
+    double worst = 0.0, worst_t = 0.0;
+    for (int k = 0; k <= 2000; k++) {
+        const double T = exp(log(0.2) + k * (log(1e13) - log(0.2)) / 2000.0);
+        const double ln_scale = -umb_blackbody_ln_y(T);
+        double a[3], b[3];
+        umb_blackbody_xyz_table(&t, T, ln_scale, a);
+        umb_blackbody_xyz_lut(&lut, T, ln_scale, b);
+        for (int c = 0; c < 3; c++)
+            if (a[c] > 1e-200 && fabs(b[c] / a[c] - 1.0) > worst) {
+                worst = fabs(b[c] / a[c] - 1.0);
+                worst_t = T;
+            }
+    }
+    fprintf(stderr, "colour lut: worst relative error %.2e (at %.3g K)\n", worst, worst_t);
+    CHECK(worst < 1e-7);
+    double z[3];
+    umb_blackbody_xyz_lut(&lut, 0.0, 0.0, z);
+    CHECK(z[0] == 0.0 && z[1] == 0.0 && z[2] == 0.0);
+}
+
 static void test_flux(void)
 {
     umb_disk d;
@@ -384,6 +412,7 @@ int main(void)
     test_seed_baseline();
     test_planck();
     test_colour();
+    test_colour_lut();
     test_flux();
     CHECK_DONE();
 }

@@ -43,6 +43,65 @@ void umb_blackbody_xyz_table(const umb_xyz_table *t, double T, double ln_scale, 
     }
 }
 
+void umb_xyz_lut_init(umb_xyz_lut *lut)
+{
+    umb_xyz_table_init(&lut->exact);
+    const umb_xyz_table *t = &lut->exact;
+    const double *cmf[3] = {umb_cie1931_x, umb_cie1931_y, umb_cie1931_z};
+    const double step = (UMB_XYZ_LUT_LN_T_MAX - UMB_XYZ_LUT_LN_T_MIN) / (UMB_XYZ_LUT_N - 1);
+    for (int j = 0; j < UMB_XYZ_LUT_N; j++) {
+        const double T = exp(UMB_XYZ_LUT_LN_T_MIN + step * j);
+        /* ln(B w) per wavelength and d ln B / d ln T = x / (1 - e^-x); then, per channel, the
+         * log-sum-exp of ln(B w cmf) (the ln of the sum umb_blackbody_xyz_table forms, finite
+         * where that sum underflows) and its derivative, the weighted mean of x / (1 - e^-x) */
+        double lb[UMB_CIE_COUNT], db[UMB_CIE_COUNT];
+        for (int i = 0; i < UMB_CIE_COUNT; i++) {
+            const double x = t->c2[i] / T, em = -expm1(-x);
+            lb[i] = t->ln_a[i] - x - log(em);
+            db[i] = x / em;
+        }
+        for (int c = 0; c < 3; c++) {
+            double top = -INFINITY;
+            for (int i = 0; i < UMB_CIE_COUNT; i++)
+                if (cmf[c][i] > 0.0)
+                    top = fmax(top, lb[i] + log(cmf[c][i]));
+            double sum = 0.0, dsum = 0.0;
+            for (int i = 0; i < UMB_CIE_COUNT; i++) {
+                if (!(cmf[c][i] > 0.0))
+                    continue;
+                const double e = exp(lb[i] + log(cmf[c][i]) - top);
+                sum += e;
+                dsum += e * db[i];
+            }
+            lut->ln_xyz[j][c] = top + log(sum);
+            lut->dln_xyz[j][c] = dsum / sum;
+        }
+    }
+}
+
+void umb_blackbody_xyz_lut(const umb_xyz_lut *lut, double T, double ln_scale, double xyz[3])
+{
+    xyz[0] = xyz[1] = xyz[2] = 0.0;
+    if (!(T > 0.0))
+        return;
+    const double step = (UMB_XYZ_LUT_LN_T_MAX - UMB_XYZ_LUT_LN_T_MIN) / (UMB_XYZ_LUT_N - 1);
+    const double f = (log(T) - UMB_XYZ_LUT_LN_T_MIN) / step;
+    if (!(f >= 0.0 && f < UMB_XYZ_LUT_N - 1)) {
+        umb_blackbody_xyz_table(&lut->exact, T, ln_scale, xyz);
+        return;
+    }
+    const int j = (int)f;
+    const double s = f - j, s2 = s * s, s3 = s2 * s;
+    /* cubic Hermite with the exact derivatives: error <= step^4 / 384 max of the fourth one */
+    const double h00 = 2.0 * s3 - 3.0 * s2 + 1.0, h10 = s3 - 2.0 * s2 + s,
+                 h01 = -2.0 * s3 + 3.0 * s2, h11 = s3 - s2;
+    for (int c = 0; c < 3; c++) {
+        const double v = h00 * lut->ln_xyz[j][c] + h10 * step * lut->dln_xyz[j][c] +
+                         h01 * lut->ln_xyz[j + 1][c] + h11 * step * lut->dln_xyz[j + 1][c];
+        xyz[c] = exp(fmin(v + ln_scale, 700.0));
+    }
+}
+
 void umb_blackbody_xyz(double T, double ln_scale, double xyz[3])
 {
     umb_xyz_table t;

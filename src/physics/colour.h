@@ -28,6 +28,26 @@ void umb_blackbody_xyz_table(const umb_xyz_table *t, double T, double ln_scale, 
 /* The same without a prepared table (builds one: for one-off use, not per ray). */
 void umb_blackbody_xyz(double T, double ln_scale, double xyz[3]);
 
+/* The same XYZ as a table in ln T, for work that needs many colours per ray (the soft disk):
+ * ln X, ln Y, ln Z tabulated by log-sum-exp (finite where the values underflow) on a uniform
+ * grid of ln T with their exact derivatives, read by cubic Hermite interpolation: ~30 ns
+ * instead of ~10 us.
+ * Measured agreement with umb_blackbody_xyz_table (test_physics): 5e-8 relative at worst, at
+ * the cold end (the error grows as 1/T, so colder bodies use the direct sum). */
+#define UMB_XYZ_LUT_N 4096
+#define UMB_XYZ_LUT_LN_T_MIN 1.0     /* T = 2.7 K (colder: the direct sum) */
+#define UMB_XYZ_LUT_LN_T_MAX 32.0    /* T = 7.9e13 K */
+typedef struct {
+    umb_xyz_table exact;             /* for temperatures outside the grid */
+    double ln_xyz[UMB_XYZ_LUT_N][3];
+    double dln_xyz[UMB_XYZ_LUT_N][3]; /* d ln XYZ / d ln T, exact */
+} umb_xyz_lut;
+
+void umb_xyz_lut_init(umb_xyz_lut *lut);
+
+/* As umb_blackbody_xyz_table (T <= 0 gives 0; each component capped at e^700). */
+void umb_blackbody_xyz_lut(const umb_xyz_lut *lut, double T, double ln_scale, double xyz[3]);
+
 /* ln Y of an unscaled blackbody at T (finite for any T > 0, even when Y underflows). */
 double umb_blackbody_ln_y(double T);
 

@@ -45,6 +45,7 @@ typedef struct {
     umb_trace_opts centre_opts;   /* pixel-centre ray: escape direction if stmap/order asked */
     double ln_scale;              /* exposure in natural-log units */
     umb_xyz_table xyz_table;      /* spectral-integral constants */
+    umb_xyz_lut *xyz_lut;         /* the same tabulated in ln T (the soft disk's many colours) */
     double *bin_ln_a, *bin_c2;    /* Planck coefficients at the spectral bin centres */
     umb_sky sky;                  /* what escaped rays see (NONE: nothing) */
     int turbulent;
@@ -160,7 +161,8 @@ static void add_spectrum(const render_ctx *c, umb_image *img, size_t i, size_t n
  * blackbody at g T, weighted by its own opacity and the transmittance in front of it, so the
  * higher-order images add up behind the translucent first one. A = 1 - transmittance.
  * Consecutive segments whose g T agree to 1e-3 are summed as one blackbody at their weighted
- * mean (the colour integral is ~10 us; the mixture differs from it by ~1e-5).
+ * mean (the mixture differs from it by ~1e-5): one colour (tabulated, colour.h) and one
+ * spectrum per run of segments instead of per segment.
  */
 #define SLAB_TRANS_MIN 1e-6 /* transmittance below which nothing behind is visible */
 #define SLAB_MERGE 1e-3
@@ -182,7 +184,7 @@ static void slab_flush(slab *L)
     if (!(L->bw > 0.0))
         return;
     double xyz[3];
-    umb_blackbody_xyz_table(&L->c->xyz_table, L->bt, L->c->ln_scale, xyz);
+    umb_blackbody_xyz_lut(L->c->xyz_lut, L->bt, L->c->ln_scale, xyz);
     for (int k = 0; k < 3; k++)
         L->xyz[k] += L->bw * xyz[k];
     if (L->spec && L->spec->img)
@@ -615,6 +617,20 @@ int umb_render(const umb_scene *sc, int threads, umb_image *img, umb_progress_fn
     c.thick = sc->disk.enabled && sc->disk.thickness > 0.0;
     c.thickness = sc->disk.thickness;
     c.alpha0 = c.thick ? sc->disk.opacity / (c.thickness * sqrt(0.5 * UMB_PI)) : 0.0;
+    if (c.thick) {
+        c.xyz_lut = malloc(sizeof *c.xyz_lut);
+        if (!c.xyz_lut) {
+            free(c.bin_ln_a);
+            free(c.bin_c2);
+            umb_sky_free(&c.sky);
+            if (c.turbulent)
+                umb_turbulence_free(&c.turb);
+            umb_image_free(img);
+            snprintf(err, errlen, "out of memory for the colour table");
+            return -1;
+        }
+        umb_xyz_lut_init(c.xyz_lut);
+    }
     img->exposure = umb_render_exposure(sc);
     c.ln_scale = img->exposure * UMB_LN2;
     umb_xyz_table_init(&c.xyz_table);
@@ -703,6 +719,7 @@ int umb_render(const umb_scene *sc, int threads, umb_image *img, umb_progress_fn
         estimate_error(&c, img);
     free(c.bin_ln_a);
     free(c.bin_c2);
+    free(c.xyz_lut);
     umb_sky_free(&c.sky);
     if (c.turbulent)
         umb_turbulence_free(&c.turb);
