@@ -52,9 +52,12 @@ add_executable(umbra-render src/cli/umbra_render.c)
 target_link_libraries(umbra-render PRIVATE umbra_core)
 add_executable(umbra-validate src/cli/umbra_validate.c)
 target_link_libraries(umbra-validate PRIVATE umbra_core)
+# The compositor's helper: a world sky map turned into the plate that stmap.R/G lens.
+add_executable(umbra-plate tools/umbra_plate.c)
+target_link_libraries(umbra-plate PRIVATE umbra_core)
 
 include(GNUInstallDirs)
-install(TARGETS umbra-render RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS umbra-render umbra-plate RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 enable_testing()
 add_subdirectory(src/tonemap)

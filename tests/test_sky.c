@@ -991,15 +991,18 @@ static void test_stmap_relation(void)
         umb_camera cam;
         umb_camera_init(&cam, &sc);
         umb_scene_free(&sc);
-        double worst = 0.0;
+        double worst = 0.0, lib = 0.0;
         for (int k = 0; k < 1000; k++) {
-            double d[3], back[3], u, v;
+            double d[3], back[3], u, v, got[3];
             random_dir(d);
             umb_camera_stmap(&cam, d, &u, &v);
             plate_dir(&cam, u, v, back);
             worst = fmax(worst, rel_diff(d, back));
+            umb_camera_stmap_dir(&cam, u, v, got); /* the library's inverse */
+            lib = fmax(lib, rel_diff(got, back));
         }
         CHECK_NEAR(worst, 0.0, 1e-12);
+        CHECK_NEAR(lib, 0.0, 1e-15);
         if (incl[c] == 90.0) { /* plate u = map s + 1/2 (mod 1), plate v = map v */
             umb_sky map;
             char path[600];

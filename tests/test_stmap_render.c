@@ -5,12 +5,14 @@
  * image.samples 1, so that each pixel's beauty ray is its stmap ray, checked against what a
  * compositor does with the stmap.R/G channels, using only what docs/sky.md promises:
  *
- *   map:       a smooth analytic world map is resampled into the view-centred plate (each
- *              plate texel = the world map, bilinear, along the direction the plate's inverse
- *              formula gives it, turned by sky.rotation + drift time), and the plate is looked
- *              up bilinearly at each pixel's (stmap.R, stmap.G), as Nuke's STMap does. On sky
- *              pixels that must equal the rendered beauty divided by the camera's blueshift
- *              nu^4 = (1 - 2/r)^-2 and the exposure 2^(output.exposure + sky.exposure).
+ *   map:       on sky pixels the beauty, divided by the camera's blueshift nu^4 =
+ *              (1 - 2/r)^-2 and the exposure 2^(output.exposure + sky.exposure), must be a
+ *              smooth analytic world map (bilinear at texel centres) along the direction the
+ *              plate's inverse formula gives (stmap.R, stmap.G), the map turned by
+ *              sky.rotation + drift time. And the compositor's path: the world map resampled
+ *              into the view-centred plate (each texel = the map along the texel's direction),
+ *              looked up bilinearly at each pixel's stmap as an STMap node does, must match the
+ *              beauty to the error of that double resampling.
  *   starfield: the sky module evaluated along the direction each pixel's stmap names (the
  *              plate's inverse), at the pixel's unlensed footprint, must be the beauty; and
  *              the brightest sky pixel must look at a catalogue star.
@@ -102,7 +104,8 @@ static void latlong_free(latlong *im)
 }
 
 /* Bilinear at texel centres ((i + 1/2)/w, 1 - (j + 1/2)/h), periodic in s, clamped in v: the
- * lookup of Nuke's STMap (filter bilinear) and of a plain lat-long resampler. */
+ * lookup of an STMap with a bilinear filter (oiiotool --st_warp:filter=triangle) and of a plain
+ * lat-long resampler. */
 static void latlong_bilinear(const latlong *im, double s, double v, double out[3])
 {
     const double x = s * im->w - 0.5, y = (1.0 - v) * im->h - 0.5;

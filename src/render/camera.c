@@ -147,3 +147,11 @@ void umb_camera_stmap(const umb_camera *cam, const double d[3], double *u, doubl
     *u = 0.5 + atan2(dot3(d, cam->eph), -dot3(d, cam->er)) / (2.0 * UMB_PI);
     *v = 0.5 + asin(s) / UMB_PI;
 }
+
+void umb_camera_stmap_dir(const umb_camera *cam, double u, double v, double d[3])
+{
+    const double lon = 2.0 * UMB_PI * (u - 0.5), lat = UMB_PI * (v - 0.5);
+    const double a = cos(lat) * cos(lon), b = cos(lat) * sin(lon), c = sin(lat);
+    for (int i = 0; i < 3; i++)
+        d[i] = -a * cam->er[i] + b * cam->eph[i] - c * cam->eth[i];
+}

@@ -51,4 +51,9 @@ void umb_camera_generate(const umb_camera *cam, double px, double py, umb_camera
  * u = 0.5 + atan2(d.e_phi, -d.e_r)/(2 pi), v = 0.5 + asin(-d.e_theta)/pi. */
 void umb_camera_stmap(const umb_camera *cam, const double d[3], double *u, double *v);
 
+/* Its inverse, the direction a plate point (u, v) stands for: with lon = 2 pi (u - 0.5) and
+ * lat = pi (v - 0.5), d = cos lat cos lon (-e_r) + cos lat sin lon e_phi + sin lat (-e_theta)
+ * (unit). What a view-centred plate's texel shows (docs/sky.md). */
+void umb_camera_stmap_dir(const umb_camera *cam, double u, double v, double d[3]);
+
 #endif
