@@ -9,9 +9,11 @@
  * the north pole +z, longitude growing to the left). The plate is the same sky in the frame of
  * stmap.R/G: its centre is the view direction -e_r, its top the projected spin axis -e_theta,
  * u growing to the screen's right. Each plate texel is the map, looked up as the renderer looks
- * it up (umb_sky_rgb: bilinear, mip-filtered over the plate texel's own footprint), along the
+ * it up (umb_sky_rgb: bilinear, mip-filtered over half the plate texel's height), along the
  * direction the stmap's inverse gives the texel's centre (umb_camera_stmap_dir), with the map
- * turned about +z by sky.rotation + sky.drift * animation.time.
+ * turned about +z by sky.rotation + sky.drift * animation.time. For an equatorial camera
+ * (inclination 90) at the map's size the plate is the map rolled by half its width (u = s + 1/2)
+ * where the map's rows are wide enough for one tap (|latitude| < 48 degrees).
  *
  * --for RENDER.exr takes camera.inclination, sky.rotation, sky.drift and animation.time from
  * the render's umbra:scene header (camera.roll does not matter: stmap ignores it). --exposed
@@ -217,16 +219,17 @@ static int frame_by_hand(const options *o, frame *f, char *err, size_t errlen)
     return 0;
 }
 
-/* Each plate texel: the map along the texel centre's direction, over the texel's own
- * footprint sqrt(dOmega / pi), dOmega = (2 pi / w)(pi / h) cos(lat) (a plate coarser than the
- * map is prefiltered; a finer one is bilinear). */
+/* Each plate texel: the map along the texel centre's direction, over a footprint of half the
+ * texel's height, pi / 2h. The sky module picks the mip level whose texel is as tall as the
+ * footprint's diameter (sky.c), so a plate as fine as the map or finer is its bilinear lookup,
+ * a coarser one is prefiltered, and toward the map's poles the lookup still spreads along the
+ * narrowing rows to cover the footprint's width. */
 static void fill_plate(const umb_sky *sky, const frame *f, int w, int h, float *rgb[3])
 {
+    const double footprint = 0.5 * UMB_PI / h;
 #pragma omp parallel for schedule(dynamic, 4)
     for (int j = 0; j < h; j++) {
         const double v = 1.0 - (j + 0.5) / h; /* row 0 = top = v 1 */
-        const double lat = UMB_PI * (v - 0.5);
-        const double footprint = sqrt(2.0 * UMB_PI / w * UMB_PI / h * cos(lat) / UMB_PI);
         for (int i = 0; i < w; i++) {
             double d[3], c[3];
             umb_camera_stmap_dir(&f->cam, (i + 0.5) / w, v, d);
