@@ -56,7 +56,11 @@ typedef struct {
     double a, e, l, q, c, k;
 } ref_ctx;
 
-/* y = (u, du/ds, theta, dtheta/ds, phi) in backward Mino time s. */
+/* y = (u, du/ds, theta, dtheta/ds, phi, t_ang, t_rad) in backward Mino time s, with the two
+ * parts of the coordinate time before reception (Carter 1968), dt/dl = t_rad' + t_ang':
+ *   t_ang' = a (L - a E sin^2 theta),   t_rad' = (r^2 + a^2) P / Delta, P = E (r^2 + a^2) - a L,
+ * the latter unregularised (it diverges at u = 0, so only a start at finite r integrates it). */
+#define RN 7
 static void ref_rhs(const ref_ctx *c, const double *y, double *d)
 {
     const double u = y[0], th = y[2];
@@ -72,19 +76,21 @@ static void ref_rhs(const ref_ctx *c, const double *y, double *d)
     const double dlu = 1.0 - 2.0 * u + a * a * u * u;
     d[4] = -(a * ((1.0 + a * a * u * u) * c->e - a * c->l * u * u) / dlu - a * c->e +
              c->l / (s * s));
+    d[5] = a * (c->l - a * c->e * s * s);
+    d[6] = u > 0.0 ? (1.0 + a * a * u * u) * (c->e + c->c * u * u) / (u * u * dlu) : 0.0;
 }
 
 static void ref_rk4(const ref_ctx *c, const double *y, double h, double *out)
 {
-    double k1[5], k2[5], k3[5], k4[5], t[5];
+    double k1[RN], k2[RN], k3[RN], k4[RN], t[RN];
     ref_rhs(c, y, k1);
-    for (int i = 0; i < 5; i++) t[i] = y[i] + 0.5 * h * k1[i];
+    for (int i = 0; i < RN; i++) t[i] = y[i] + 0.5 * h * k1[i];
     ref_rhs(c, t, k2);
-    for (int i = 0; i < 5; i++) t[i] = y[i] + 0.5 * h * k2[i];
+    for (int i = 0; i < RN; i++) t[i] = y[i] + 0.5 * h * k2[i];
     ref_rhs(c, t, k3);
-    for (int i = 0; i < 5; i++) t[i] = y[i] + h * k3[i];
+    for (int i = 0; i < RN; i++) t[i] = y[i] + h * k3[i];
     ref_rhs(c, t, k4);
-    for (int i = 0; i < 5; i++)
+    for (int i = 0; i < RN; i++)
         out[i] = y[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
 }
 
@@ -93,12 +99,12 @@ static void ref_rk4(const ref_ctx *c, const double *y, double h, double *out)
 static int ref_nerr = 5;
 static double ref_step(const ref_ctx *c, const double *y, double h, double tol, double *out)
 {
-    double full[5], half[5], two[5];
+    double full[RN], half[RN], two[RN];
     ref_rk4(c, y, h, full);
     ref_rk4(c, y, 0.5 * h, half);
     ref_rk4(c, half, 0.5 * h, two);
     double err = 0.0;
-    for (int i = 0; i < 5; i++) {
+    for (int i = 0; i < RN; i++) {
         const double e = (two[i] - full[i]) / 15.0;
         out[i] = two[i] + e;
         if (i < ref_nerr)
@@ -111,22 +117,27 @@ typedef struct {
     umb_hit hit;
     int n;
     double r[8];
+    double t_ang[8], t_rad[8]; /* with_time: the two parts of the time at each crossing */
+    int outgoing[8];           /* moving out (du/ds < 0) at the crossing */
     double theta, phi; /* escape angles */
 } ref_result;
 
-/* The backward ray from the camera data of a umb_kerr_ray, to capture, escape or 8 crossings.
+/* The backward ray from the camera data of a umb_kerr_ray, to capture, escape or 8 crossings
+ * (with_time: to stop_after crossings, the time parts under error control too).
  * with_phi = 0 leaves phi out of the error control (classification only: phi diverges at the
  * horizon, and near |a| = 1 its error control would stall a captured ray). */
-static void ref_trace(const umb_kerr_ray *ray, double tol, int with_phi, ref_result *res)
+static void ref_trace_n(const umb_kerr_ray *ray, double tol, int with_phi, int with_time,
+                        int stop_after, ref_result *res)
 {
-    ref_nerr = with_phi ? 5 : 4;
+    ref_nerr = with_time ? (ray->u0 > 0.0 ? 7 : 6) : with_phi ? 5 : 4;
     ref_ctx c = {ray->a, ray->e, ray->lz, ray->q, 0, 0};
     c.c = c.a * (c.a * c.e - c.l);
     c.k = c.q + (c.l - c.a * c.e) * (c.l - c.a * c.e);
     const double st = sin(ray->theta_o), ct = cos(ray->theta_o);
     const double eth[3] = {ct, 0.0, -st};
-    double y[5] = {ray->u0, ray->du0, ray->theta_o,
-                   ray->dn0[0] * eth[0] + ray->dn0[1] * eth[1] + ray->dn0[2] * eth[2], 0.0};
+    double y[RN] = {ray->u0, ray->du0, ray->theta_o,
+                    ray->dn0[0] * eth[0] + ray->dn0[1] * eth[1] + ray->dn0[2] * eth[2], 0.0,
+                    0.0, 0.0};
     const double rp = 1.0 + sqrt(1.0 - c.a * c.a);
     const double ucap = 1.0 / rp / (1.0 + 1e-9);
     const double wn = sqrt(c.q + c.l * c.l + c.a * c.a * c.e * c.e);
@@ -137,7 +148,7 @@ static void ref_trace(const umb_kerr_ray *ray, double tol, int with_phi, ref_res
     /* side of the equatorial plane, as the tracer: the start point is not a crossing */
     int side = cos(y[2]) > 1e-15 ? 1 : cos(y[2]) < -1e-15 ? -1 : (y[3] < 0.0 ? 1 : -1);
     for (long it = 0; it < 2000000; it++) {
-        double hh = fmin(h, 0.25 / wn), y1[5];
+        double hh = fmin(h, 0.25 / wn), y1[RN];
         const double err = ref_step(&c, y, hh, tol, y1);
         if (!(err <= 1.0)) {
             h = hh * fmax(0.1, 0.9 * pow(err, -0.2));
@@ -146,7 +157,7 @@ static void ref_trace(const umb_kerr_ray *ray, double tol, int with_phi, ref_res
         h = hh * fmin(4.0, 0.9 * pow(fmax(err, 1e-30), -0.2));
         const int cross = side * cos(y1[2]) < 0.0;
         const int esc = y1[0] <= 0.0, cap = y1[0] >= ucap;
-        double ys[5];
+        double ys[RN];
         if (cross) {
             /* Newton on the step length for theta = pi/2, from the secant estimate */
             double s = hh * fmax(0.0, side * cos(y[2])) /
@@ -160,9 +171,13 @@ static void ref_trace(const umb_kerr_ray *ray, double tol, int with_phi, ref_res
             }
             ref_step(&c, y, s, tol, ys);
             if (ys[0] > 0.0 && ys[0] < ucap) { /* before the escape or capture, if any */
-                if (res->n < 8)
+                if (res->n < 8) {
+                    res->t_ang[res->n] = ys[5];
+                    res->t_rad[res->n] = ys[6];
+                    res->outgoing[res->n] = ys[1] < 0.0;
                     res->r[res->n++] = 1.0 / ys[0];
-                if (res->n == 8)
+                }
+                if (res->n == 8 || res->n == stop_after)
                     return;
                 side = -side;
                 memcpy(y, ys, sizeof y);
@@ -190,6 +205,11 @@ static void ref_trace(const umb_kerr_ray *ray, double tol, int with_phi, ref_res
         }
         memcpy(y, y1, sizeof y);
     }
+}
+
+static void ref_trace(const umb_kerr_ray *ray, double tol, int with_phi, ref_result *res)
+{
+    ref_trace_n(ray, tol, with_phi, 0, 8, res);
 }
 
 /* ---------------------------------------------------------------------------------------- */
@@ -959,6 +979,287 @@ static void test_disk(void)
     CHECK(umb_kerr_disk_init(&d, 0.5, UMB_FLUX_NOVIKOV_THORNE, 1.5, 100.0, 1e4) != 0); /* < r+ */
 }
 
+/* ---------------------------------------------------------------------------------------- */
+/* The emission time                                                                         */
+
+/* The Kerr tortoise radius in its textbook form (|a| < 1; d(r_*)/dr = (r^2 + a^2)/Delta), with
+ * the constant that makes r_* - r - 2 ln(r/2) -> 0 at infinity (kerr.c writes it differently). */
+static double ref_tortoise(double a, double r)
+{
+    const double rp = 1.0 + sqrt(1.0 - a * a), rm = 1.0 - sqrt(1.0 - a * a);
+    return r + (2.0 * rp * log((r - rp) / 2.0) - 2.0 * rm * log((r - rm) / 2.0)) / (rp - rm);
+}
+
+/* Gauss-Legendre nodes and weights on [0, 1] (Newton on the Legendre recurrence). */
+#define GL_N 24
+static double gl_x[GL_N], gl_w[GL_N];
+static void gl_init(void)
+{
+    for (int i = 0; i < GL_N; i++) {
+        double x = cos(UMB_PI * (i + 0.75) / (GL_N + 0.5)), dp = 1.0;
+        for (int it = 0; it < 100; it++) {
+            double p0 = 1.0, p1 = x;
+            for (int k = 2; k <= GL_N; k++) {
+                const double p2 = ((2 * k - 1) * x * p1 - (k - 1) * p0) / k;
+                p0 = p1, p1 = p2;
+            }
+            dp = GL_N * (x * p1 - p0) / (x * x - 1.0);
+            const double dx = p1 / dp;
+            x -= dx;
+            if (fabs(dx) < 1e-16)
+                break;
+        }
+        gl_x[i] = 0.5 * (1.0 - x);
+        gl_w[i] = 1.0 / ((1.0 - x * x) * dp * dp);
+    }
+}
+
+/* The radial part of a distant ray's time, by quadrature over u on the exact potential
+ * U(u) = (E + c u^2)^2 - K u^2 D(u), D = 1 - 2u + a^2 u^2: with dsigma = du / sqrt(U),
+ *   first leg (in from u = 0), regularised by r_*:  (1 + a^2 u^2)/(u^2 D) (p / sqrt U - 1),
+ *       written (1 + a^2 u^2) K / (sqrt U (p + sqrt U)) (p^2 - U = K u^2 D: no cancellation);
+ *   second leg (out, after the turning point):     (1 + a^2 u^2) p / (u^2 D sqrt U).
+ * With a turning point u_t (a root of U) the leg is mapped by u_t - u = (u_t - lo)(1 - v)^2 and
+ * U = (u - u_t) Q(u) by synthetic division, so sqrt U = (1 - v) sqrt((u_t - lo)(-Q)) and the
+ * 1/sqrt(u_t - u) leaves the integrand exactly (no round-off from U ~ 0 near u_t). */
+typedef struct {
+    double a, e, c, k;
+    double cf[5];   /* U = sum cf[i] u^i */
+    double q[4];    /* U / (u - u_t) */
+    double ut, lo;  /* turning point (0: none, plain map u = lo + (hi - lo) v) and start */
+    double hi;      /* end when ut = 0 */
+    int leg;
+} tq_ctx;
+
+static void tq_setup(tq_ctx *t, const umb_kerr_ray *ray)
+{
+    t->a = ray->a, t->e = ray->e;
+    t->c = ray->a * (ray->a * ray->e - ray->lz);
+    t->k = ray->q + (ray->lz - ray->a * ray->e) * (ray->lz - ray->a * ray->e);
+    t->cf[0] = t->e * t->e;
+    t->cf[1] = 0.0;
+    t->cf[2] = 2.0 * t->e * t->c - t->k;
+    t->cf[3] = 2.0 * t->k;
+    t->cf[4] = t->c * t->c - t->k * t->a * t->a;
+    t->ut = 0.0;
+}
+
+static double tq_pot(const tq_ctx *t, double u)
+{
+    return (((t->cf[4] * u + t->cf[3]) * u + t->cf[2]) * u + t->cf[1]) * u + t->cf[0];
+}
+
+static void tq_set_turn(tq_ctx *t, double ut)
+{
+    t->ut = ut;
+    t->q[3] = t->cf[4];
+    for (int i = 2; i >= 0; i--)
+        t->q[i] = t->cf[i + 1] + ut * t->q[i + 1];
+}
+
+static double tq_integrand(const tq_ctx *t, double v)
+{
+    double u, su, dudv_over_su;
+    if (t->ut > 0.0) {
+        const double span = t->ut - t->lo, om = 1.0 - v;
+        u = t->ut - span * om * om;
+        const double mq = -(((t->q[3] * u + t->q[2]) * u + t->q[1]) * u + t->q[0]);
+        su = om * sqrt(span * fmax(mq, 0.0));
+        dudv_over_su = 2.0 * sqrt(span) / sqrt(fmax(mq, 1e-300));
+    } else {
+        u = t->lo + (t->hi - t->lo) * v;
+        su = sqrt(fmax(tq_pot(t, u), 0.0));
+        dudv_over_su = (t->hi - t->lo) / su;
+    }
+    const double p = t->e + t->c * u * u;
+    const double s2 = 1.0 + t->a * t->a * u * u, d = 1.0 - 2.0 * u + t->a * t->a * u * u;
+    const double f = t->leg == 1 ? s2 * t->k / (p + su) : s2 * p / (u * u * d);
+    return f * dudv_over_su;
+}
+
+static double tq_integral(const tq_ctx *t, double vmax)
+{
+    const int panels = 64;
+    double sum = 0.0;
+    for (int j = 0; j < panels; j++)
+        for (int i = 0; i < GL_N; i++)
+            sum += gl_w[i] / panels * vmax * tq_integrand(t, vmax * (j + gl_x[i]) / panels);
+    return sum;
+}
+
+/* t_emit of a distant ray's disk hit (crossing `hit` of ref) from the quadrature and the
+ * reference integrator's angular part. */
+static double ref_distant_time(const umb_kerr_ray *ray, const ref_result *ref, int hit)
+{
+    tq_ctx t;
+    tq_setup(&t, ray);
+    const double uh = 1.0 / ref->r[hit], u_plus = 1.0 / (1.0 + sqrt(1.0 - ray->a * ray->a));
+    /* the periapsis, if any: the first root of U above u_h, bracketed by a scan, bisected */
+    double lo = uh, hi = uh, ut = 0.0;
+    while (hi < u_plus && tq_pot(&t, hi) > 0.0)
+        lo = hi, hi += 1e-4;
+    if (hi < u_plus) {
+        for (int it = 0; it < 200; it++) {
+            const double mid = 0.5 * (lo + hi);
+            if (tq_pot(&t, mid) > 0.0)
+                lo = mid;
+            else
+                hi = mid;
+        }
+        ut = 0.5 * (lo + hi);
+        tq_set_turn(&t, ut);
+    }
+    CHECK(ut > 0.0 || !ref->outgoing[hit]);
+    t.leg = 1, t.lo = 0.0, t.hi = uh;
+    double tb;
+    if (!ref->outgoing[hit]) {
+        tb = tq_integral(&t, ut > 0.0 ? 1.0 - sqrt((ut - uh) / ut) : 1.0) -
+             ref_tortoise(ray->a, ref->r[hit]);
+    } else {
+        const double in = tq_integral(&t, 1.0) - ref_tortoise(ray->a, 1.0 / ut);
+        t.leg = 2, t.lo = uh;
+        tb = in + tq_integral(&t, 1.0);
+    }
+    return -(tb + ref->t_ang[hit]);
+}
+
+static void test_time(void)
+{
+    gl_init();
+    /* a = 0: the Binet driver's time (rk4 at step 0.002, whose Simpson quadrature of
+     * dG/dphi is then good to ~2e-10 M; its dopri5 at 1e-13 is only ~1e-6 M, its steps being
+     * long for Simpson) against Kerr's at tolerance 1e-12 (itself ~5e-11 M from 1e-14). */
+    double worst0 = 0.0;
+    int n0 = 0;
+    for (int i = 0; i < 160; i++) {
+        const double th = UMB_PI * urand(), alpha = 30.0 * urand() - 15.0,
+                     beta = 30.0 * urand() - 15.0;
+        umb_trace_opts o = kopts(1e-13, 1, 4.0 + 4.0 * urand(), 30.0, 0);
+        o.need_time = 1;
+        umb_trace_opts os = o;
+        os.method = UMB_INTEGRATOR_RK4;
+        os.step = 0.001;
+        umb_ray sr;
+        schw_from_screen(th, alpha, beta, &sr);
+        umb_trace_result s, k;
+        umb_trace(&sr, &os, &s);
+        umb_kerr_ray kr;
+        umb_kerr_ray_distant(0.0, th, alpha, beta, &kr);
+        umb_kerr_trace(&kr, &o, &k, NULL);
+        if (s.hit != UMB_HIT_DISK)
+            continue;
+        CHECK(k.hit == UMB_HIT_DISK && k.time_valid && s.time_valid);
+        CHECK_NEAR(k.t_emit, s.t_emit, 1e-8);
+        worst0 = fmax(worst0, fabs(k.t_emit - s.t_emit));
+        n0++;
+    }
+    CHECK(n0 > 80);
+    /* the static pinhole, as in test_schwarzschild_limit */
+    const double radii[3] = {5.0, 15.0, 40.0};
+    double worst0p = 0.0;
+    int n0p = 0;
+    for (int i = 0; i < 200; i++) { /* looking toward the disk plane */
+        const double r0 = radii[i % 3], th = UMB_PI * urand();
+        double n[3];
+        unit_dir(0.2 - 0.8 * urand(), (th < 0.5 * UMB_PI ? 1.0 : -1.0) * (0.2 + urand()),
+                 0.8 * urand() - 0.4, n);
+        const double lapse = sqrt(1.0 - 2.0 / r0), tn = hypot(n[1], n[2]);
+        umb_ray sr;
+        const double er[3] = {sin(th), 0.0, cos(th)}, eth[3] = {cos(th), 0.0, -sin(th)};
+        for (int j = 0; j < 3; j++) {
+            sr.ex[j] = er[j];
+            sr.ey[j] = (n[1] * eth[j] + n[2] * (j == 1)) / tn;
+        }
+        sr.u0 = 1.0 / r0;
+        sr.b = r0 * tn / lapse;
+        sr.w0 = -sr.u0 * lapse * n[0] / tn;
+        sr.radial = 0;
+        umb_trace_opts o = kopts(1e-13, 1, 6.0, 30.0, 0);
+        o.need_time = 1;
+        umb_trace_opts os = o;
+        os.method = UMB_INTEGRATOR_RK4;
+        os.step = 0.001;
+        umb_trace_result s, k;
+        umb_trace(&sr, &os, &s);
+        umb_kerr_ray kr;
+        CHECK(umb_kerr_ray_zamo(0.0, r0, th, n, &kr) == 0);
+        umb_kerr_trace(&kr, &o, &k, NULL);
+        if (s.hit != UMB_HIT_DISK)
+            continue;
+        CHECK(k.hit == UMB_HIT_DISK && k.time_valid && s.time_valid);
+        CHECK_NEAR(k.t_emit, s.t_emit, 1e-8);
+        worst0p = fmax(worst0p, fabs(k.t_emit - s.t_emit));
+        n0p++;
+    }
+    CHECK(n0p > 50);
+    printf("time a = 0 against the Binet driver: %d distant rays, worst %.1e M; %d pinhole, "
+           "worst %.1e M\n", n0, worst0, n0p, worst0p);
+
+    /* a != 0 against the reference integrator: a pinhole (ZAMO) camera's time straight from
+     * Carter's dt/dl (no tortoise, no first integral), and a distant camera's from the
+     * quadrature over u above plus the reference's angular part. The reference is good to
+     * ~1e-11 M, the tracer at 1e-12 to ~1e-10 M (measured against 1e-14). */
+    const double spins[4] = {0.9, -0.7, 0.998, 1.0};
+    for (int si = 0; si < 4; si++) {
+        const double a = spins[si];
+        const double r_in = fmax(umb_isco_radius(a), 1.6);
+        double worst_p = 0.0, worst_d = 0.0;
+        int np = 0, nd = 0;
+        for (int i = 0; i < 100; i++) {
+            const int distant = i % 2 && fabs(a) < 1.0; /* the textbook r_* needs r+ != r- */
+            umb_kerr_ray kr;
+            const double th = 0.1 + 2.9 * urand();
+            if (distant) {
+                umb_kerr_ray_distant(a, th, 24.0 * urand() - 12.0, 24.0 * urand() - 12.0, &kr);
+            } else {
+                double n[3];
+                unit_dir(0.2 - 0.8 * urand(), (th < 0.5 * UMB_PI ? 1.0 : -1.0) * (0.2 + urand()),
+                 0.8 * urand() - 0.4, n);
+                CHECK(umb_kerr_ray_zamo(a, radii[i % 3], th, n, &kr) == 0);
+            }
+            umb_trace_opts o = kopts(1e-12, 1, r_in, 25.0, 0);
+            o.need_time = 1;
+            umb_trace_result k;
+            umb_kerr_trace(&kr, &o, &k, NULL);
+            if (k.hit != UMB_HIT_DISK)
+                continue;
+            CHECK(k.time_valid);
+            ref_result ref;
+            ref_trace_n(&kr, 1e-13, 1, 1, k.order + 1, &ref);
+            CHECK(ref.n == k.order + 1);
+            if (ref.n != k.order + 1)
+                continue;
+            CHECK_NEAR(ref.r[k.order], k.r_hit, 1e-9 * k.r_hit);
+            const double t = distant ? ref_distant_time(&kr, &ref, k.order)
+                                     : -(ref.t_ang[k.order] + ref.t_rad[k.order]);
+            CHECK_NEAR(k.t_emit, t, 1e-8 * (1.0 + fabs(t)));
+            if (distant)
+                worst_d = fmax(worst_d, fabs(k.t_emit - t)), nd++;
+            else
+                worst_p = fmax(worst_p, fabs(k.t_emit - t)), np++;
+        }
+        CHECK(np > 10 && (nd > 10 || fabs(a) == 1.0));
+        printf("time a = %g against the reference: %d pinhole rays, worst %.1e M; %d distant, "
+               "worst %.1e M\n", a, np, worst_p, nd, worst_d);
+    }
+
+    /* The time is a passenger: without it the same path and steps, and no time. */
+    for (int i = 0; i < 20; i++) {
+        umb_kerr_ray kr;
+        umb_kerr_ray_distant(0.9, 0.2 + 2.7 * urand(), 24.0 * urand() - 12.0,
+                             24.0 * urand() - 12.0, &kr);
+        umb_trace_opts o = kopts(1e-9, 1, umb_isco_radius(0.9), 25.0, i % 2);
+        umb_trace_result k0, k1;
+        umb_kerr_trace(&kr, &o, &k0, NULL);
+        o.need_time = 1;
+        umb_kerr_trace(&kr, &o, &k1, NULL);
+        CHECK(k0.hit == k1.hit && k0.steps == k1.steps && k0.r_hit == k1.r_hit &&
+              k0.dir[0] == k1.dir[0] && k0.order == k1.order);
+        CHECK(!k0.time_valid && k0.t_emit == 0.0);
+        CHECK(k1.time_valid == (k1.hit == UMB_HIT_DISK));
+    }
+}
+
 int main(void)
 {
     test_constants();
@@ -969,5 +1270,6 @@ int main(void)
     test_mirror();
     test_extremes();
     test_disk();
+    test_time();
     CHECK_DONE();
 }

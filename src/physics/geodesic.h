@@ -48,7 +48,7 @@ typedef struct {
     double r_in, r_out;
     int need_escape;        /* 1: follow escaping rays to u = 0 (direction, crossing count) */
     double r_start;         /* seed only: r at which a ray from infinity starts its march */
-    int need_time;          /* dopri5/rk4: integrate the coordinate time along the ray */
+    int need_time;          /* integrate the coordinate time along the ray (t_emit) */
 } umb_trace_opts;
 
 typedef struct {

@@ -1,19 +1,44 @@
 /*
  * kerr.c - backward ray tracing in Kerr (see kerr.h for the formulation and the events).
  *
- * State y (9 components), derivatives with respect to the backward Mino time sigma = -l:
+ * State y (10 components), derivatives with respect to the backward Mino time sigma = -l:
  *   y[0] = u = 1/r,  y[1] = du/dsigma,  y[2..4] = n (unit sphere point),  y[5..7] = dn/dsigma,
- *   y[8] = Phi, the frame-dragging rotation about z accumulated so far.
+ *   y[8] = Phi, the frame-dragging rotation about z accumulated so far,
+ *   y[9] = G, the regularised coordinate time (below; integrated only with opts->need_time).
  * Reversing the parameter leaves the second-order equations unchanged and flips the sign of the
  * first-order quadrature (dPhi/dsigma = -dPhi/dl) and of the conserved L_z of the sphere motion
  * ((n x n')_z = -L): the backward ray is the physical photon's path, not the path of a photon of
  * reversed momentum (which in Kerr, unlike Schwarzschild, would be a different path).
+ *
+ * The coordinate time. Along the photon dt/dl = (r^2 + a^2) P / Delta + a (L - a E sin^2 theta),
+ * P = E (r^2 + a^2) - a L (Carter 1968; Gralla and Lupsasca 2020, eq. 2), so the time before
+ * reception t_b = t_rec - t obeys dt_b/dsigma = dt/dl (both signs flip). t_b diverges for a start
+ * at infinity; what is integrated is G = t_b + r_*(r) - r_*(r_0), with the Kerr tortoise radius
+ * d(r_*)/dr = (r^2 + a^2)/Delta:
+ *     dG/dsigma = (r^2 + a^2)/Delta (P + dr/dsigma) + a (L - a E sin^2 theta).
+ * In u, with p = u^2 P = E + c u^2, D = u^2 Delta = (1 - u r+)(1 - u r-) and dr/dsigma = -u'/u^2,
+ * the radial term is (1 + a^2 u^2)(p - u') / (u^2 D). Where p and u' have the same sign (the
+ * backward ray falling in, u' = +sqrt(U): the first leg of every ray from infinity, and a ray
+ * near the past horizon) that is a difference of nearly equal terms ~r^2 over a small D or u^2;
+ * the first integral u'^2 = U = p^2 - K u^2 D turns it into
+ *     (1 + a^2 u^2) K / (p + u'),
+ * finite at u = 0 (K / 2E: G is finite for a start at infinity) and at D = 0 (so it stays finite
+ * to the capture radius). Elsewhere (moving out, where G grows like 2r and is wanted only up to a
+ * disk hit) the direct form has no cancellation. At a = 0 this is the Binet driver's
+ * dG/dphi = b / (1 + b w) (there dphi = E b dsigma and u' = E b w).
+ * At a disk hit t_b = G - r_*(r_hit) + r_*(r_0), the last term dropped for a start at infinity
+ * (a plane wavefront; r_* is normalised so that r_* - r - 2 ln(r/2) -> 0 at infinity for every
+ * spin, and is Schwarzschild's r + 2 ln(r/2 - 1) at a = 0), and t_emit = -t_b.
+ * G rides along as y[9] through the dopri5 stages, but outside the error norm: the path, the
+ * steps and every other result are the same with and without it. Without need_time its rate is
+ * not evaluated.
  */
 #include "physics/kerr.h"
 
 #include <math.h>
 
-#define NY 9
+#define NY 10     /* state components */
+#define NERR_PHI 9 /* error-controlled: u, u', n, n' and Phi; G (y[9]) never is */
 #define CAPTURE_EPS 1e-9 /* capture at r <= r+ (1 + CAPTURE_EPS) */
 
 /* ---------------------------------------------------------------------------------------- */
@@ -201,6 +226,7 @@ typedef struct {
     double a2, a2e2;    /* a^2, a^2 E^2 */
     double rp, rm;      /* horizon radii */
     int phi_on;         /* integrate the rotation angle */
+    int timed;          /* integrate G */
 } kerr_ctx;
 
 /* U(u) = (E + c u^2)^2 - K u^2 (1 - 2u + a^2 u^2), the radial potential in u = 1/r. */
@@ -215,7 +241,37 @@ static double pot_du(const kerr_ctx *k, double u)
     return 4.0 * k->c * u * (k->e + k->c * u * u) - k->k * u * (2.0 - 6.0 * u + 4.0 * k->a2 * u * u);
 }
 
-static void rhs(const kerr_ctx *k, const double *y, double *d)
+/* dG/dsigma, the rate of the regularised time (see the top of the file). */
+static double time_rate(const kerr_ctx *k, const double *y)
+{
+    const double u = y[0], w = y[1], p = k->e + k->c * u * u, s2 = 1.0 + k->a2 * u * u;
+    double radial;
+    if (p * w > 0.0)
+        radial = s2 * k->k / (p + w); /* p - u' = K u^2 D / (p + u') by the first integral */
+    else if (u > 0.0)
+        radial = s2 * (p - w) / (u * u * (1.0 - u * k->rp) * (1.0 - u * k->rm));
+    else
+        radial = 0.0; /* escaped (u = 0 moving out): G diverges there, and is not wanted */
+    /* sin^2 theta = 1 - n_z^2 */
+    return radial + k->a * (k->l - k->a * k->e * (1.0 - y[4] * y[4]));
+}
+
+/* The Kerr tortoise radius, d(r_*)/dr = (r^2 + a^2)/Delta, normalised so that r_* - r - 2 ln(r/2)
+ * -> 0 at infinity: with s = sqrt(1 - a^2) = (r+ - r-)/2,
+ *     r_* = r + ln(Delta/4) - (2/s) atanh(s / (r - 1)),
+ * which is r + 2 ln(r/2 - 1) at a = 0, and is the textbook
+ * r + (2 r+ ln((r - r+)/2) - 2 r- ln((r - r-)/2)) / (r+ - r-) written so that |a| -> 1 is regular
+ * (atanh(z)/s -> 1/(r - 1) as s -> 0, the extremal r + 2 ln((r - 1)/2) - 2/(r - 1)).
+ * (d/dr: 1 + 2(r - 1)/Delta + 2/((r - 1)^2 - s^2) = 1 + 2r/Delta.) Needs r > r+. */
+static double tortoise(const kerr_ctx *k, double r)
+{
+    const double x = r - 1.0, s = 0.5 * (k->rp - k->rm), z = s / x;
+    const double at = z > 0.0 ? atanh(z) / z : 1.0; /* atanh(z)/z -> 1 */
+    return r + log(0.25 * (r - k->rp) * (r - k->rm)) - 2.0 * at / x;
+}
+
+/* The derivatives of the first ny components (ny = NY with the time, NY - 1 without). */
+static inline void rhs(const kerr_ctx *k, const double *y, double *d, const int ny)
 {
     const double u = y[0];
     d[0] = y[1];
@@ -235,40 +291,44 @@ static void rhs(const kerr_ctx *k, const double *y, double *d)
     d[8] = k->phi_on ? -k->a * u * (2.0 * k->e - k->a * k->l * u) /
                            ((1.0 - u * k->rp) * (1.0 - u * k->rm))
                      : 0.0;
+    if (ny == NY)
+        d[9] = time_rate(k, y);
 }
 
 /*
- * Dormand-Prince 5(4) step on the 9-component state, first-same-as-last: k1 = f(y) is given,
- * k7 = f(y5) is returned for the next step (Dormand and Prince 1980; tableau as in Hairer,
- * Norsett and Wanner, Solving ODEs I, table 5.2, the same as binet.h). Error norm over the first
- * nerr components: sqrt(mean((e_i / (tol + tol max(|y_i|, |y5_i|)))^2)) (Hairer eq. 4.11).
+ * Dormand-Prince 5(4) step on the first ny components of the state, first-same-as-last:
+ * k1 = f(y) is given, k7 = f(y5) is returned for the next step (Dormand and Prince 1980; tableau
+ * as in Hairer, Norsett and Wanner, Solving ODEs I, table 5.2, the same as binet.h). Error norm
+ * over the first nerr components: sqrt(mean((e_i / (tol + tol max(|y_i|, |y5_i|)))^2)) (Hairer
+ * eq. 4.11). ny is a constant in each of the two instances below, so a trace without the time
+ * runs the 9-component loops it always did (the 10th costs 4% in instructions otherwise).
  */
-static double dopri5(const kerr_ctx *k, const double *y, const double *k1, double h, double tol,
-                     int nerr, double *y5, double *k7)
+static inline double dopri5_n(const kerr_ctx *k, const double *y, const double *k1, double h,
+                              double tol, int nerr, double *y5, double *k7, const int ny)
 {
     double k2[NY], k3[NY], k4[NY], k5[NY], k6[NY], t[NY];
-    for (int i = 0; i < NY; i++)
+    for (int i = 0; i < ny; i++)
         t[i] = y[i] + h * (1.0 / 5.0) * k1[i];
-    rhs(k, t, k2);
-    for (int i = 0; i < NY; i++)
+    rhs(k, t, k2, ny);
+    for (int i = 0; i < ny; i++)
         t[i] = y[i] + h * (3.0 / 40.0 * k1[i] + 9.0 / 40.0 * k2[i]);
-    rhs(k, t, k3);
-    for (int i = 0; i < NY; i++)
+    rhs(k, t, k3, ny);
+    for (int i = 0; i < ny; i++)
         t[i] = y[i] + h * (44.0 / 45.0 * k1[i] - 56.0 / 15.0 * k2[i] + 32.0 / 9.0 * k3[i]);
-    rhs(k, t, k4);
-    for (int i = 0; i < NY; i++)
+    rhs(k, t, k4, ny);
+    for (int i = 0; i < ny; i++)
         t[i] = y[i] + h * (19372.0 / 6561.0 * k1[i] - 25360.0 / 2187.0 * k2[i] +
                            64448.0 / 6561.0 * k3[i] - 212.0 / 729.0 * k4[i]);
-    rhs(k, t, k5);
-    for (int i = 0; i < NY; i++)
+    rhs(k, t, k5, ny);
+    for (int i = 0; i < ny; i++)
         t[i] = y[i] + h * (9017.0 / 3168.0 * k1[i] - 355.0 / 33.0 * k2[i] +
                            46732.0 / 5247.0 * k3[i] + 49.0 / 176.0 * k4[i] -
                            5103.0 / 18656.0 * k5[i]);
-    rhs(k, t, k6);
-    for (int i = 0; i < NY; i++)
+    rhs(k, t, k6, ny);
+    for (int i = 0; i < ny; i++)
         y5[i] = y[i] + h * (35.0 / 384.0 * k1[i] + 500.0 / 1113.0 * k3[i] + 125.0 / 192.0 * k4[i] -
                             2187.0 / 6784.0 * k5[i] + 11.0 / 84.0 * k6[i]);
-    rhs(k, y5, k7);
+    rhs(k, y5, k7, ny);
     double sum = 0.0;
     for (int i = 0; i < nerr; i++) {
         /* e = b5 - b4: the difference of the fifth- and embedded fourth-order weights */
@@ -281,6 +341,25 @@ static double dopri5(const kerr_ctx *k, const double *y, const double *k1, doubl
     }
     const double err = sqrt(sum / nerr);
     return isfinite(err) ? err : INFINITY;
+}
+
+static double dopri5_untimed(const kerr_ctx *k, const double *y, const double *k1, double h,
+                             double tol, int nerr, double *y5, double *k7)
+{
+    return dopri5_n(k, y, k1, h, tol, nerr, y5, k7, NY - 1);
+}
+
+static double dopri5_timed(const kerr_ctx *k, const double *y, const double *k1, double h,
+                           double tol, int nerr, double *y5, double *k7)
+{
+    return dopri5_n(k, y, k1, h, tol, nerr, y5, k7, NY);
+}
+
+static double dopri5(const kerr_ctx *k, const double *y, const double *k1, double h, double tol,
+                     int nerr, double *y5, double *k7)
+{
+    return k->timed ? dopri5_timed(k, y, k1, h, tol, nerr, y5, k7)
+                    : dopri5_untimed(k, y, k1, h, tol, nerr, y5, k7);
 }
 
 /* Root in (0, 1] of the cubic Hermite interpolant with values g0, g1 and derivatives d0, d1
@@ -402,10 +481,12 @@ void umb_kerr_trace(const umb_kerr_ray *ray, const umb_trace_opts *opts, umb_tra
     k.rp = umb_kerr_horizon(k.a);
     k.rm = umb_kerr_inner_horizon(k.a);
     k.phi_on = k.a != 0.0;
+    k.timed = opts->need_time != 0;
+    const int ny = k.timed ? NY : NY - 1; /* components integrated */
     const double u_plus = 1.0 / k.rp, u_cap = u_plus / (1.0 + CAPTURE_EPS);
 
     double y[NY] = {ray->u0, ray->du0, ray->n0[0], ray->n0[1], ray->n0[2],
-                    ray->dn0[0], ray->dn0[1], ray->dn0[2], 0.0};
+                    ray->dn0[0], ray->dn0[1], ray->dn0[2], 0.0, 0.0};
     for (int i = 0; i < NY; i++)
         if (!isfinite(y[i]) || !(fabs(k.a) <= 1.0) || !isfinite(k.e + k.l + k.q))
             return; /* not a ray: unresolved */
@@ -438,9 +519,9 @@ void umb_kerr_trace(const umb_kerr_ray *ray, const umb_trace_opts *opts, umb_tra
     const double h_max = 0.5 / fmax(fmax(wn, fabs(k.e)), 1e-300);
     double h = fmin(fmin(h_max, 0.1 / fmax(wn, 1e-300)),
                     0.05 * fmax(y[0], 0.01) / fmax(fabs(y[1]), 1e-300));
-    int nerr = k.phi_on ? NY : NY - 1;
+    int nerr = k.phi_on ? NERR_PHI : NERR_PHI - 1;
     double k1[NY];
-    rhs(&k, y, k1);
+    rhs(&k, y, k1, ny);
     double sigma = 0.0;
     double r_end = res->rmin;
     const double r_disk_lo = opts->disk ? fmax(opts->r_in, k.rp) : INFINITY;
@@ -493,7 +574,7 @@ void umb_kerr_trace(const umb_kerr_ray *ray, const umb_trace_opts *opts, umb_tra
                 double ys[NY], ks[NY];
                 res->steps++;
                 (void)dopri5(&k, y, k1, s, tol, nerr, ys, ks);
-                for (int i = 0; i < NY; i++)
+                for (int i = 0; i < ny; i++)
                     y1[i] = ys[i], k7[i] = ks[i];
                 hs = s;
                 if (!(fabs(ys[di]) > 0.0))
@@ -516,7 +597,7 @@ void umb_kerr_trace(const umb_kerr_ray *ray, const umb_trace_opts *opts, umb_tra
             const double ut = turning_point(&k, v, hs * (fabs(y[1]) + fabs(y1[1])) + 1e-12 * v);
             res->rmin = fmin(res->rmin, 1.0 / ut);
         }
-        for (int i = 0; i < NY; i++)
+        for (int i = 0; i < ny; i++)
             y[i] = y1[i], k1[i] = k7[i];
         sigma += hs;
         h = ev == EV_CROSS ? fmax(h_next, h) : h_next; /* a shortened step says nothing of h */
@@ -552,6 +633,15 @@ void umb_kerr_trace(const umb_kerr_ray *ray, const umb_trace_opts *opts, umb_tra
                 const double c = cos(y[8]), s = sin(y[8]);
                 res->hit_azimuth = atan2(s * y[2] + c * y[3], c * y[2] - s * y[3]);
                 r_end = r;
+                if (k.timed) {
+                    double tb = y[9] - tortoise(&k, r);
+                    if (ray->u0 > 0.0)
+                        tb += tortoise(&k, 1.0 / ray->u0);
+                    if (isfinite(tb)) {
+                        res->t_emit = -tb; /* emitted a time t_b before it is received */
+                        res->time_valid = 1;
+                    }
+                }
                 break;
             }
             res->order++;
@@ -560,7 +650,7 @@ void umb_kerr_trace(const umb_kerr_ray *ray, const umb_trace_opts *opts, umb_tra
         /* Radial fate. Ingoing with U > 0 all the way to the horizon: captured. */
         if (k.phi_on && y[1] > 0.0 && pot_positive(&k, y[0], u_plus)) {
             k.phi_on = 0;
-            nerr = NY - 1;
+            nerr = NERR_PHI - 1;
             k1[8] = 0.0;
         }
         if (!k.phi_on && y[1] > 0.0 && !opts->need_escape && !(r_disk_lo <= 1.0 / y[0]) &&

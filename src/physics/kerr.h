@@ -116,9 +116,12 @@ void umb_kerr_bardeen(double a, double lambda, double eta, double theta_o, int b
 void umb_kerr_zamo_frame(double a, double r, double theta, double *lapse, double *omega,
                          double *e_psi);
 
-/* Traces one ray. opts: tolerance, max_steps, disk / r_in / r_out and need_escape as for
- * umb_trace; the method is always dopri5 with that error control. res fields keep their
- * geodesic.h meaning, with phi_end = the backward Mino time at the end. det may be NULL.
+/* Traces one ray. opts: tolerance, max_steps, disk / r_in / r_out, need_escape and need_time as
+ * for umb_trace; the method is always dopri5 with that error control. res fields keep their
+ * geodesic.h meaning, with phi_end = the backward Mino time at the end; t_emit is the
+ * Boyer-Lindquist coordinate time of a disk hit (kerr.c: integrated as a regularised time that
+ * is finite for a start at infinity, outside the error control, so need_time changes nothing
+ * else; it costs about 10% more per step when set, nothing when not). det may be NULL.
  * Pure function of its arguments; allocation-free, thread-safe. */
 void umb_kerr_trace(const umb_kerr_ray *ray, const umb_trace_opts *opts, umb_trace_result *res,
                     umb_kerr_detail *det);
