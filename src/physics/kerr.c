@@ -4,7 +4,7 @@
  * State y (10 components), derivatives with respect to the backward Mino time sigma = -l:
  *   y[0] = u = 1/r,  y[1] = du/dsigma,  y[2..4] = n (unit sphere point),  y[5..7] = dn/dsigma,
  *   y[8] = Phi, the frame-dragging rotation about z accumulated so far,
- *   y[9] = G, the regularised coordinate time (below; integrated only with opts->need_time).
+ *   y[9] = F, the regularised coordinate time (below; integrated only with opts->need_time).
  * Reversing the parameter leaves the second-order equations unchanged and flips the sign of the
  * first-order quadrature (dPhi/dsigma = -dPhi/dl) and of the conserved L_z of the sphere motion
  * ((n x n')_z = -L): the backward ray is the physical photon's path, not the path of a photon of
@@ -13,32 +13,35 @@
  * The coordinate time. Along the photon dt/dl = (r^2 + a^2) P / Delta + a (L - a E sin^2 theta),
  * P = E (r^2 + a^2) - a L (Carter 1968; Gralla and Lupsasca 2020, eq. 2), so the time before
  * reception t_b = t_rec - t obeys dt_b/dsigma = dt/dl (both signs flip). t_b diverges for a start
- * at infinity; what is integrated is G = t_b + r_*(r) - r_*(r_0), with the Kerr tortoise radius
- * d(r_*)/dr = (r^2 + a^2)/Delta:
- *     dG/dsigma = (r^2 + a^2)/Delta (P + dr/dsigma) + a (L - a E sin^2 theta).
+ * at infinity, and grows like r on the way out; what is integrated is F = t_b + s r_*(r) + const,
+ * with the Kerr tortoise radius d(r_*)/dr = (r^2 + a^2)/Delta and s = +1 on a leg that moves in
+ * (u' > 0), -1 on one that moves out, so that F stays of the size of its rate:
+ *     dF/dsigma = (r^2 + a^2)/Delta (P + s dr/dsigma) + a (L - a E sin^2 theta).
  * In u, with p = u^2 P = E + c u^2, D = u^2 Delta = (1 - u r+)(1 - u r-) and dr/dsigma = -u'/u^2,
- * the radial term is (1 + a^2 u^2)(p - u') / (u^2 D). Where p and u' have the same sign (the
- * backward ray falling in, u' = +sqrt(U): the first leg of every ray from infinity, and a ray
- * near the past horizon) that is a difference of nearly equal terms ~r^2 over a small D or u^2;
- * the first integral u'^2 = U = p^2 - K u^2 D turns it into
- *     (1 + a^2 u^2) K / (p + u'),
- * finite at u = 0 (K / 2E: G is finite for a start at infinity) and at D = 0 (so it stays finite
- * to the capture radius). Elsewhere (moving out, where G grows like 2r and is wanted only up to a
- * disk hit) the direct form has no cancellation. At a = 0 this is the Binet driver's
- * dG/dphi = b / (1 + b w) (there dphi = E b dsigma and u' = E b w).
- * At a disk hit t_b = G - r_*(r_hit) + r_*(r_0), the last term dropped for a start at infinity
- * (a plane wavefront; r_* is normalised so that r_* - r - 2 ln(r/2) -> 0 at infinity for every
- * spin, and is Schwarzschild's r + 2 ln(r/2 - 1) at a = 0), and t_emit = -t_b.
- * G rides along as y[9] through the dopri5 stages, but outside the error norm: the path, the
- * steps and every other result are the same with and without it. Without need_time its rate is
- * not evaluated.
+ * the radial term is (1 + a^2 u^2)(p - s u') / (u^2 D): where p and s u' have the same sign (the
+ * normal case, p > 0 and s u' = |u'|) a difference of nearly equal terms ~r^2 over a small u^2
+ * or D, which the first integral u'^2 = U = p^2 - K u^2 D turns into
+ *     (1 + a^2 u^2) K / (p + s u'),
+ * finite at u = 0 (K / 2E: F is finite for a start at infinity and for an escape) and at D = 0
+ * (finite to the capture radius). Elsewhere (p <= 0 photons near the hole, and the rest of a
+ * step in which u' changes sign) the direct form has no cancellation. At a = 0 this is the
+ * Binet driver's dG/dphi = b / (1 + b w) on the way in (dphi = E b dsigma, u' = E b w).
+ * s is held for a whole step (so F is smooth within it) and flipped at the end of a step in
+ * which u' changed sign, at the state's own r_1, which adds (s_new - s_old) r_*(r_1) to the
+ * constant; it starts as s_0 r_*(r_0) (0 for a start at infinity), so at a disk hit
+ *     t_b = F + const - s r_*(r_hit),   t_emit = -t_b,
+ * relative to reception for a camera at r_0 and to a plane wavefront for one at infinity (r_* is
+ * normalised so that r_* - r - 2 ln(r/2) -> 0 there for every spin; it is Schwarzschild's
+ * r + 2 ln(r/2 - 1) at a = 0). F rides along as y[9] through the dopri5 stages, but outside the
+ * error norm: the path, the steps and every other result are the same with and without it.
+ * Without need_time its rate is not evaluated.
  */
 #include "physics/kerr.h"
 
 #include <math.h>
 
 #define NY 10     /* state components */
-#define NERR_PHI 9 /* error-controlled: u, u', n, n' and Phi; G (y[9]) never is */
+#define NERR_PHI 9 /* error-controlled: u, u', n, n' and Phi; F (y[9]) never is */
 #define CAPTURE_EPS 1e-9 /* capture at r <= r+ (1 + CAPTURE_EPS) */
 
 /* ---------------------------------------------------------------------------------------- */
@@ -226,7 +229,8 @@ typedef struct {
     double a2, a2e2;    /* a^2, a^2 E^2 */
     double rp, rm;      /* horizon radii */
     int phi_on;         /* integrate the rotation angle */
-    int timed;          /* integrate G */
+    int timed;          /* integrate F */
+    double tsgn;        /* s of F = t_b + s r_* (+1 moving in, -1 moving out) */
 } kerr_ctx;
 
 /* U(u) = (E + c u^2)^2 - K u^2 (1 - 2u + a^2 u^2), the radial potential in u = 1/r. */
@@ -241,17 +245,18 @@ static double pot_du(const kerr_ctx *k, double u)
     return 4.0 * k->c * u * (k->e + k->c * u * u) - k->k * u * (2.0 - 6.0 * u + 4.0 * k->a2 * u * u);
 }
 
-/* dG/dsigma, the rate of the regularised time (see the top of the file). */
+/* dF/dsigma, the rate of the regularised time (see the top of the file). */
 static double time_rate(const kerr_ctx *k, const double *y)
 {
-    const double u = y[0], w = y[1], p = k->e + k->c * u * u, s2 = 1.0 + k->a2 * u * u;
+    const double u = y[0], w = k->tsgn * y[1], p = k->e + k->c * u * u;
+    const double s2 = 1.0 + k->a2 * u * u;
     double radial;
-    if (p * w > 0.0)
-        radial = s2 * k->k / (p + w); /* p - u' = K u^2 D / (p + u') by the first integral */
-    else if (u > 0.0)
-        radial = s2 * (p - w) / (u * u * (1.0 - u * k->rp) * (1.0 - u * k->rm));
-    else
-        radial = 0.0; /* escaped (u = 0 moving out): G diverges there, and is not wanted */
+    if (p * w > 0.0) {
+        radial = s2 * k->k / (p + w); /* p - s u' = K u^2 D / (p + s u') by the first integral */
+    } else {
+        const double d = u * u * (1.0 - u * k->rp) * (1.0 - u * k->rm);
+        radial = d != 0.0 ? s2 * (p - w) / d : 0.0; /* 0: not on a ray that reaches a disk */
+    }
     /* sin^2 theta = 1 - n_z^2 */
     return radial + k->a * (k->l - k->a * k->e * (1.0 - y[4] * y[4]));
 }
@@ -520,6 +525,10 @@ void umb_kerr_trace(const umb_kerr_ray *ray, const umb_trace_opts *opts, umb_tra
     double h = fmin(fmin(h_max, 0.1 / fmax(wn, 1e-300)),
                     0.05 * fmax(y[0], 0.01) / fmax(fabs(y[1]), 1e-300));
     int nerr = k.phi_on ? NERR_PHI : NERR_PHI - 1;
+    /* The time's leg: the direction u moves in (at a turning point, the one u'' = U'/2 gives),
+     * and the constant of F (see the top of the file). */
+    k.tsgn = y[1] > 0.0 ? 1.0 : y[1] < 0.0 ? -1.0 : (pot_du(&k, y[0]) >= 0.0 ? 1.0 : -1.0);
+    double t_const = k.timed && y[0] > 0.0 ? k.tsgn * tortoise(&k, 1.0 / y[0]) : 0.0;
     double k1[NY];
     rhs(&k, y, k1, ny);
     double sigma = 0.0;
@@ -599,6 +608,12 @@ void umb_kerr_trace(const umb_kerr_ray *ray, const umb_trace_opts *opts, umb_tra
         }
         for (int i = 0; i < ny; i++)
             y[i] = y1[i], k1[i] = k7[i];
+        if (k.timed && k.tsgn * y[1] < 0.0 && y[0] > 0.0) {
+            /* u' changed sign in the step: F's next leg, continuous in t_b at this r */
+            t_const -= 2.0 * k.tsgn * tortoise(&k, 1.0 / y[0]);
+            k.tsgn = -k.tsgn;
+            k1[9] = time_rate(&k, y);
+        }
         sigma += hs;
         h = ev == EV_CROSS ? fmax(h_next, h) : h_next; /* a shortened step says nothing of h */
         if (y[0] > 0.0)
@@ -634,9 +649,7 @@ void umb_kerr_trace(const umb_kerr_ray *ray, const umb_trace_opts *opts, umb_tra
                 res->hit_azimuth = atan2(s * y[2] + c * y[3], c * y[2] - s * y[3]);
                 r_end = r;
                 if (k.timed) {
-                    double tb = y[9] - tortoise(&k, r);
-                    if (ray->u0 > 0.0)
-                        tb += tortoise(&k, 1.0 / ray->u0);
+                    const double tb = y[9] + t_const - k.tsgn * tortoise(&k, r);
                     if (isfinite(tb)) {
                         res->t_emit = -tb; /* emitted a time t_b before it is received */
                         res->time_valid = 1;
