@@ -8,7 +8,9 @@
  *     turning-point singularity removed by u = u_turn -+ t^2 (script in the comments below);
  *     b is the exact binary double used here, not its decimal print;
  *   - composite Gauss-Legendre quadrature of the same integral, in this file;
- *   - the dopri5 integrator of geodesic.c at tolerance 1e-13, on thousands of seeded rays.
+ *   - the dopri5 integrator of geodesic.c at tolerance 1e-13, on thousands of seeded rays;
+ *   - for the emission time: Gauss-Legendre over u of the time of flight, leg by leg, in this
+ *     file (the analytic tracer integrates over phi), and geodesic.c's rk4 at step 5e-4.
  */
 #include <math.h>
 #include <stdint.h>
@@ -355,6 +357,167 @@ static void test_random_against_dopri5(void)
            (double)analytic_evals / n);
 }
 
+/* ---------------------------------------------------------------------------------------- */
+/* An independent emission time: quadrature over u, leg by leg.                              */
+
+/* On a leg moving in (s = +1) or out (s = -1), T = t + s r_* has
+ * |dT/du| = b / ((1 + b sqrt f) sqrt f), f = 2u^3 - u^2 + 1/b^2 = (du/dphi)^2. A leg that ends at (or before) a turning point u_t,
+ * a root of f, is mapped by u = u_t - (u_t - lo)(1 - v)^2 with f = (u - u_t) Q(u) by synthetic
+ * division, so the 1/sqrt(f) leaves the integrand exactly. */
+typedef struct {
+    double b, lo, ut, q[3]; /* q: Q = q2 u^2 + q1 u + q0 */
+} ut_leg;
+
+static double f_orbit(double b, double u)
+{
+    return (2.0 * u - 1.0) * u * u + 1.0 / (b * b);
+}
+
+/* int |dT| over the leg from lo toward u_t (ut = 0: no turning point, to hi) up to u_end */
+static double leg_quadrature(double b, double lo, double ut, double u_end)
+{
+    static const double x[4] = {0.1834346424956498, 0.5255324099163290, 0.7966664774136267,
+                                0.9602898564975363};
+    static const double w[4] = {0.3626837833783620, 0.3137066458778873, 0.2223810344533745,
+                                0.1012285362903763};
+    const double q2 = 2.0, q1 = -1.0 + ut * q2, q0 = ut * q1; /* f / (u - u_t) */
+    const double span = ut - lo;
+    const double vmax = ut != 0.0 ? 1.0 - sqrt(fmax(0.0, (ut - u_end) / span)) : 1.0;
+    const int panels = 512;
+    double sum = 0.0;
+    for (int p = 0; p < panels; p++) {
+        const double m = vmax * (p + 0.5) / panels, h = 0.5 * vmax / panels;
+        for (int k = 0; k < 8; k++) {
+            const double v = m + (k < 4 ? -1.0 : 1.0) * h * x[k % 4];
+            double sf, du_over_sf;
+            if (ut != 0.0) {
+                const double om = 1.0 - v, u = ut - span * om * om;
+                const double mq = fabs((q2 * u + q1) * u + q0);
+                sf = om * sqrt(fabs(span) * mq);
+                du_over_sf = 2.0 * sqrt(fabs(span) / mq);
+            } else {
+                const double u = lo + (u_end - lo) * v;
+                sf = sqrt(f_orbit(b, u));
+                du_over_sf = fabs(u_end - lo) / sf;
+            }
+            sum += h * w[k % 4] * b / (1.0 + b * sf) * du_over_sf;
+        }
+    }
+    return sum;
+}
+
+/* The first root of f from u going in direction dir (+1 up, -1 down), or 0 if none before u = 1/2
+ * or u = 0: a scan, then bisection. */
+static double next_root(double b, double u, int dir)
+{
+    double a = u, c = u;
+    for (;;) {
+        const double next = c + dir * 1e-4;
+        if (next >= 0.5 || next <= 0.0)
+            return 0.0;
+        if (f_orbit(b, next) <= 0.0) {
+            c = next;
+            break;
+        }
+        a = next;
+        c = next;
+    }
+    for (int it = 0; it < 200; it++) {
+        const double m = 0.5 * (a + c);
+        if (f_orbit(b, m) > 0.0)
+            a = m;
+        else
+            c = m;
+    }
+    return 0.5 * (a + c);
+}
+
+static double tortoise_u(double u)
+{
+    return 1.0 / u + 2.0 * log((1.0 - 2.0 * u) / (2.0 * u)); /* r + 2 ln(r/2 - 1) */
+}
+
+/* t_emit of a disk hit from the ray's start, its direction there and at the hit. */
+static double time_over_u(const umb_ray *ray, const umb_trace_result *res)
+{
+    const double b = ray->b, u0 = ray->u0, uh = 1.0 / res->r_hit;
+    const int s0 = ray->w0 > 0.0 ? 1 : ray->w0 < 0.0 ? -1 : (u0 > 1.0 / 3.0 ? 1 : -1);
+    const int sh = res->outgoing_at_hit ? -1 : 1;
+    /* t_b = sum over legs of [int |dT| - s (r_*(end) - r_*(start))], r_*(inf) dropped */
+    double t = u0 > 0.0 ? s0 * tortoise_u(u0) : 0.0;
+    if (s0 == sh) {
+        /* one leg: mapped around the nearer of a root ahead of the hit and one behind the
+         * start (|dT| does not depend on the direction the leg is walked in) */
+        const double ua = next_root(b, uh, s0), ub = u0 > 0.0 ? next_root(b, u0, -s0) : 0.0;
+        const double da = ua != 0.0 ? fabs(ua - uh) : INFINITY;
+        const double db = ub != 0.0 ? fabs(ub - u0) : INFINITY;
+        t += (da <= db ? leg_quadrature(b, u0, ua, uh) : leg_quadrature(b, uh, ub, u0)) -
+             s0 * tortoise_u(uh);
+    } else {
+        const double ut = next_root(b, fmax(u0, 1e-300), s0);
+        t += leg_quadrature(b, u0, ut, ut) - 2.0 * s0 * tortoise_u(ut);
+        t += leg_quadrature(b, uh, ut, ut) + s0 * tortoise_u(uh);
+    }
+    return -t;
+}
+
+/* The emission time along the exact orbit against the quadrature over u above, and against
+ * rk4 at step 5e-4 where the disk ends by r = 60 (the Binet driver's Simpson rule on
+ * dG/dphi = b/(1 + b w) is then good to ~1e-12 M; further out on the way out 1 + b w -> 0
+ * amplifies its state error; its dopri5 steps are too long for Simpson to give better than
+ * ~1e-6 M even at 1e-13), on seeded disk hits of every kind of start. */
+static void test_time(void)
+{
+    const int n = 1500;
+    int compared = 0, legs2 = 0, with_rk4 = 0;
+    double worst = 0.0, worst_rk4 = 0.0;
+    long evals_time = 0, evals_plain = 0;
+    for (int i = 0; i < n; i++) {
+        umb_ray ray;
+        const int kind = i % 3;
+        if (kind == 0)
+            ray = random_ray(0.0, 0.0, 0.5 + 30.0 * urand());
+        else if (kind == 1) /* r log-uniform in [2.01, 1e3] */
+            ray = random_ray(exp(log(2.01) + urand() * (log(1e3) - log(2.01))), 2 * urand() - 1, 0);
+        else /* near and inside the photon sphere */
+            ray = random_ray(2.01 + 1.5 * urand(), 2 * urand() - 1, 0);
+        const int far = i % 2;
+        umb_trace_opts o = opts(UMB_INTEGRATOR_ANALYTIC, 1, 2.0 + 4.0 * urand(),
+                                far ? 60.0 + 1000.0 * urand() : 20.0 + 40.0 * urand());
+        umb_trace_result a, a0, d;
+        umb_trace(&ray, &o, &a0);
+        if (a0.hit != UMB_HIT_DISK)
+            continue;
+        o.need_time = 1;
+        umb_trace(&ray, &o, &a);
+        /* the time changes nothing else */
+        CHECK(a.hit == a0.hit && a.r_hit == a0.r_hit && a.order == a0.order);
+        CHECK(!a0.time_valid && a.time_valid);
+        compared++;
+        legs2 += (ray.w0 > 0.0) == a.outgoing_at_hit;
+        const double tq = time_over_u(&ray, &a);
+        CHECK_NEAR(a.t_emit, tq, 1e-9 * (1.0 + fabs(tq)));
+        worst = fmax(worst, fabs(a.t_emit - tq) / (1.0 + fabs(tq)));
+        evals_time += a.steps;
+        evals_plain += a0.steps;
+        if (far)
+            continue;
+        o.method = UMB_INTEGRATOR_RK4;
+        o.step = 5e-4;
+        umb_trace(&ray, &o, &d);
+        if (d.hit != UMB_HIT_DISK || d.order != a.order || !d.time_valid)
+            continue; /* rk4 at another crossing: near the shadow edge or a disk edge */
+        with_rk4++;
+        CHECK_NEAR(a.t_emit, d.t_emit, 1e-9 * (1.0 + fabs(d.t_emit)));
+        worst_rk4 = fmax(worst_rk4, fabs(a.t_emit - d.t_emit) / (1.0 + fabs(d.t_emit)));
+    }
+    CHECK(compared > 400 && legs2 > 100 && with_rk4 > 200);
+    printf("time: %d disk hits (%d past a turning point), worst |dt|/(1 + |t|) %.2g against "
+           "the quadrature over u, %.2g against rk4 (%d hits); %.1f evaluations per ray with "
+           "the time, %.1f without\n", compared, legs2, worst, worst_rk4, with_rk4,
+           (double)evals_time / compared, (double)evals_plain / compared);
+}
+
 static void test_semantics(void)
 {
     /* Radial rays (handled by geodesic.c; also by the analytic entry point itself). */
@@ -419,6 +582,7 @@ int main(void)
     test_inside_photon_sphere();
     test_disk_radius();
     test_random_against_dopri5();
+    test_time();
     test_semantics();
     CHECK_DONE();
 }

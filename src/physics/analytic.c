@@ -257,6 +257,44 @@ static double radius_at(orbit *o, double w, double *dudw)
     }
 }
 
+/* ---------------------------------------------------------------------------------------- */
+/* The emission time                                                                         */
+
+/* The tortoise radius r_* = r + 2 ln(r/2 - 1) at u = 1/r (as geodesic.c). */
+static double tortoise_u(double u)
+{
+    return 1.0 / u + 2.0 * log((1.0 - 2.0 * u) / (2.0 * u));
+}
+
+/* Ten-point Gauss-Legendre nodes and weights on [-1, 1], the positive half (Abramowitz and
+ * Stegun, table 25.4). */
+static const double GL_X[5] = {0.1488743389816312, 0.4333953941292472, 0.6794095682990244,
+                               0.8650633666889845, 0.9739065285171717};
+static const double GL_W[5] = {0.2955242247147529, 0.2692667193099963, 0.2190863625159820,
+                               0.1494513491505806, 0.0666713443086881};
+#define TIME_PANEL 2.0 /* longest panel, rad of phi */
+
+/* The integral of b / (1 + b |u'|) over phi in [pa, pb] of the ray (see umb_trace_analytic). */
+static double leg_time(orbit *o, double b, int sgn, double w_start, double pa, double pb)
+{
+    const double len = pb - pa;
+    if (!(len > 0.0))
+        return 0.0;
+    const int panels = (int)ceil(len / TIME_PANEL);
+    const double h = len / panels;
+    double sum = 0.0;
+    for (int j = 0; j < panels; j++) {
+        const double mid = pa + (j + 0.5) * h;
+        for (int i = 0; i < 10; i++) {
+            const double phi = mid + (i < 5 ? -0.5 : 0.5) * h * GL_X[i % 5];
+            double dudw;
+            (void)radius_at(o, w_start + sgn * o->s * phi, &dudw);
+            sum += GL_W[i % 5] * b / (1.0 + b * fabs(o->s * dudw)); /* u' = sgn s du/dw */
+        }
+    }
+    return 0.5 * h * sum;
+}
+
 void umb_trace_analytic(const umb_ray *ray, const umb_trace_opts *opts, umb_trace_result *res)
 {
     umb_trace_result_reset(res, ray->u0);
@@ -417,6 +455,31 @@ void umb_trace_analytic(const umb_ray *ray, const umb_trace_opts *opts, umb_trac
         /* the first integral at the hit, u' from the Jacobi derivative */
         const double wphi = sgn * o.s * dudw_hit;
         res->drift = fabs(b * b * (wphi * wphi + u_hit * u_hit * (1.0 - 2.0 * u_hit)) - 1.0);
+        if (opts->need_time) {
+            /* Coordinate time of flight, leg by leg. With dt/dphi = 1/(b u^2 f), f = 1 - 2u,
+             * and d(r_*)/dphi = -w/(u^2 f), on a leg moving in (s = +1) or out (s = -1)
+             * T = t + s r_* obeys dT/dphi = (1/b - s w)/(u^2 f) = b / (1 + b|w|) by the first
+             * integral: bounded by b, and analytic in phi along the leg (the Binet driver's
+             * dG/dphi on the way in), so Gauss-Legendre on panels of at most 2 rad converges
+             * fast (1e-12 M against dopri5 at 1e-14 in the tests). Then
+             *     t = sum over legs of [int b/(1 + b|w|) dphi - s (r_*(end) - r_*(start))],
+             * r_*(start) of a start at infinity dropped (a plane wavefront, as geodesic.c). */
+            const int turned = phi_turn > 0.0 && phi_turn < phi_hit;
+            const double u_turn = o.kind == ORB_SCATTER ? o.u2 : o.u3;
+            const double s1 = sgn;
+            const double p1 = turned ? phi_turn : phi_hit, u1 = turned ? u_turn : u_hit;
+            double t = leg_time(&o, b, sgn, w_start, 0.0, p1) - s1 * tortoise_u(u1);
+            if (u0in > 0.0)
+                t += s1 * tortoise_u(u0in);
+            if (turned) /* the second leg, the other way: s = -s1 */
+                t += leg_time(&o, b, sgn, w_start, phi_turn, phi_hit) +
+                     s1 * (tortoise_u(u_hit) - tortoise_u(u_turn));
+            if (isfinite(t)) {
+                res->t_emit = -t; /* emitted a time t before it is received */
+                res->time_valid = 1;
+            }
+            res->steps = o.evals;
+        }
         return;
     }
     res->hit = end;

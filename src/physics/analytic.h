@@ -14,6 +14,10 @@
  * What the result fields mean for this method (see geodesic.h for the fields themselves):
  *   steps   the number of special-function evaluations (R_F calls plus Jacobi-function calls);
  *           opts->max_steps caps it like a step count (a ray over it is UMB_HIT_UNRESOLVED).
+ *           With need_time a disk hit adds the Jacobi calls of its time (10 per 2 rad of phi).
+ *   t_emit  with need_time, at a disk hit: the coordinate time along the exact orbit, by
+ *           Gauss-Legendre quadrature in phi of d(t +- r_*)/dphi = b / (1 + b |u'|) on each
+ *           leg (analytic.c), the same definition as geodesic.c's; ~1e-12 M.
  *   drift   at a disk hit, |b^2 (u'^2 + u^2 (1 - 2u)) - 1| with u' from the derivative of the
  *           Jacobi form (a check of the special functions, ~1e-15); 0 at an escape or capture,
  *           whose end point is a root set exactly.
