@@ -216,8 +216,10 @@ static void test_emission_time(void)
      * dt + dr_* over u, for a start at infinity and at r = 30 (b chosen so that the hit comes
      * before the periapsis, where the quadrature over u is single-valued). */
     const double ex[3] = {0, 0, 1}, ey[3] = {1, 0, 0};
-    for (int m = 0; m < 2; m++)
+    for (int m = 0; m < 4; m++)
         for (int start = 0; start < 2; start++) {
+            if (m == UMB_INTEGRATOR_SEED && start)
+                continue; /* the seed's 125 steps run out on the way in from 30 M */
             const double b = start ? 8.0 : 10.0;
             umb_ray r = ray_from_infinity(b, ex, ey);
             if (start) {
@@ -233,7 +235,14 @@ static void test_emission_time(void)
             double t = G - tortoise(res.r_hit);
             if (start)
                 t += tortoise(30.0);
-            CHECK_NEAR(-res.t_emit, t, 1e-6 * fabs(t) + 1e-6);
+            /* The seed: first order, a crossing on a chord, and a start on the unbent line at
+             * r = 40, on an orbit of slightly different b: 0.23 M off here, 0.15 M of it from
+             * the start (the same update with steps of 0.01 M is 0.15 M off from 40 M and
+             * 7e-4 M off from 400 M). */
+            if (m == UMB_INTEGRATOR_SEED)
+                CHECK_NEAR(-res.t_emit, t, 0.5);
+            else
+                CHECK_NEAR(-res.t_emit, t, 1e-6 * fabs(t) + 1e-6);
             if (start) /* longer than the straight chord: the Shapiro delay is positive */
                 CHECK(-res.t_emit > sqrt(30.0 * 30.0 + res.r_hit * res.r_hit) - 1e-9);
         }

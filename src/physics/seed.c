@@ -12,6 +12,17 @@
  * Two things are not the seed's: the initial coordinate velocity is the one that matches the
  * camera's local frame (so the comparison is about integration error only), and an escaping ray
  * has its remaining bending to infinity added by a tight dopri5 completion, as for every method.
+ *
+ * The emission time (need_time) is summed along the march's own steps, at the march's accuracy
+ * (first order; ~0.1 M, tests/test_physics.c). The shape motion sweeps the orbit angle at
+ * dphi/ds = h / r^2, and dt/dphi = 1/(b u^2 (1 - 2u)) (Chandrasekhar 1983, eq. 20.8), so
+ *     dt/ds = (h/b) / (1 - 2/r),
+ * h/b being 1 from infinity and constant in any case (h is exactly conserved by the update), and
+ * each step adds ds (h/b) times the mean of 1/(1 - 2/r) at its two ends (the trapezoid rule on
+ * the march's radii; a crossing, the fraction of the step up to it). A start at infinity begins
+ * on the unbent line at r_s with the regularised time of that point, t + r_* - r_*(inf) =
+ * -sqrt(r_s^2 - b^2) - 2 ln(r_s/2 - 1) (flat-space G = r_s - sqrt(r_s^2 - b^2) up to O(b^2/r_s^2)
+ * corrections, less r_*(r_s)), as the other methods define it (geodesic.h).
  */
 #include <math.h>
 
@@ -102,6 +113,7 @@ void umb_trace_seed(const umb_ray *ray, const umb_trace_opts *opts, umb_trace_re
 {
     double x[3], v[3];
     double r_escape;
+    double tb = 0.0; /* time before reception (see the top of the file) */
     if (ray->u0 > 0.0) {
         /* At the camera: position r ex, velocity with dr/(r dphi) = -w/u, unit length. */
         const double r0 = 1.0 / ray->u0;
@@ -121,12 +133,15 @@ void umb_trace_seed(const umb_ray *ray, const umb_trace_opts *opts, umb_trace_re
             v[i] = -ray->ex[i];
         }
         r_escape = rs;
+        tb = -d - 2.0 * log(rs / 2.0 - 1.0);
     }
     r_escape = fmax(r_escape, UMB_SCHW_PHOTON_SPHERE);
     /* h^2 is a constant of the orbit-shape motion (central force). */
     double hv[3] = {x[1] * v[2] - x[2] * v[1], x[2] * v[0] - x[0] * v[2],
                     x[0] * v[1] - x[1] * v[0]};
     const double h2 = dot3(hv, hv);
+    const int timed = opts->need_time && ray->b > 0.0;
+    const double hb = timed ? sqrt(h2) / ray->b : 0.0;
     double rmin = sqrt(dot3(x, x));
     res->rmin = rmin;
 
@@ -156,12 +171,22 @@ void umb_trace_seed(const umb_ray *ray, const umb_trace_opts *opts, umb_trace_re
                 res->outgoing_at_hit = dot3(xc, v) > 0.0;
                 res->rmin = fmin(rmin, rc);
                 res->drift = seed_drift(x, v, ray->b);
+                if (timed) {
+                    const double tc =
+                        tb + hb * t * ds * 0.5 * (1.0 / (1.0 - 2.0 / r) + 1.0 / (1.0 - 2.0 / rc));
+                    if (isfinite(tc)) {
+                        res->t_emit = -tc; /* emitted a time tc before it is received */
+                        res->time_valid = 1;
+                    }
+                }
                 return;
             }
             res->order++;
         }
         for (int i = 0; i < 3; i++)
             x[i] = xn[i];
+        if (timed && rn > UMB_SCHW_HORIZON)
+            tb += hb * ds * 0.5 * (1.0 / (1.0 - 2.0 / r) + 1.0 / (1.0 - 2.0 / rn));
         rmin = fmin(rmin, rn);
         if (rn <= UMB_SCHW_HORIZON) {
             res->hit = UMB_HIT_HORIZON;

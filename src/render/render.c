@@ -93,7 +93,8 @@ static void disk_emission(const render_ctx *c, const umb_camera_ray *cr,
     disk_emission_plain(c, cr, res, g, delta, t_emit);
     /* A temperature fluctuation of the gas, advected with it (turbulence.h), read at the
      * emission time: the far side is seen as it was when its light left (1 M of coordinate time
-     * is one second of scene time; methods without the time use the render's own time). */
+     * is one second of scene time). Every tracer gives a disk hit its time when need_time is
+     * set; a hit without one (a non-finite time) is read at the render's own time. */
     if (c->turbulent && *t_emit > 0.0) {
         const double t = c->time + (res->time_valid ? res->t_emit : 0.0);
         *t_emit *= umb_turbulence_factor(&c->turb, res->r_hit, res->hit_azimuth, t);
@@ -265,13 +266,6 @@ static void estimate_error(const render_ctx *c, umb_image *img)
         snprintf(e->reference, sizeof e->reference, "analytic");
     }
     ref.max_steps = 10000000;
-    /* physics.time's reference when the main one (the closed form) has none */
-    umb_trace_opts tref = ref;
-    tref.method = UMB_INTEGRATOR_DOPRI5;
-    tref.tolerance = tight;
-    tref.need_time = 1;
-    const int time_ref = (c->aovs & UMB_AOV_TIME) && ref.method == UMB_INTEGRATOR_ANALYTIC &&
-                         c->centre_opts.need_time;
     long long mismatch = 0;
     /* The sample depends only on k, so the estimate is the same for any thread count. */
 #pragma omp parallel for schedule(dynamic, 16) reduction(+ : mismatch)
@@ -295,17 +289,10 @@ static void estimate_error(const render_ctx *c, umb_image *img)
         double v0[UMB_CH_COUNT], v1[UMB_CH_COUNT];
         aov_values(c, &cr, &r0, g0, d0, v0);
         aov_values(c, &cr, &r1, g1, d1, v1);
-        /* The closed form has no time along the ray: its reference is dopri5 two decades
-         * tighter than the render. Compared only where both have a time (disk hits). */
-        if (time_ref && r1.hit == UMB_HIT_DISK) {
-            umb_trace_result r2;
-            trace(c, &cr, &tref, &r2);
-            if (r2.hit == UMB_HIT_DISK && r2.time_valid)
-                v1[UMB_CH_TIME] = r2.t_emit;
-        }
         for (int ch = 0; ch < UMB_CH_COUNT; ch++)
             diff[ch * n + k] = fabs(v0[ch] - v1[ch]);
-        if (!(r0.hit == UMB_HIT_DISK && r0.time_valid))
+        /* the time is compared where both have one (disk hits) */
+        if (!(r0.hit == UMB_HIT_DISK && r0.time_valid && r1.time_valid))
             diff[UMB_CH_TIME * n + k] = NAN;
     }
     e->class_mismatch = mismatch;
