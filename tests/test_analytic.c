@@ -462,10 +462,9 @@ static double time_over_u(const umb_ray *ray, const umb_trace_result *res)
 }
 
 /* The emission time along the exact orbit against the quadrature over u above, and against
- * rk4 at step 5e-4 where the disk ends by r = 60 (the Binet driver's Simpson rule on
- * dG/dphi = b/(1 + b w) is then good to ~1e-12 M; further out on the way out 1 + b w -> 0
- * amplifies its state error; its dopri5 steps are too long for Simpson to give better than
- * ~1e-6 M even at 1e-13), on seeded disk hits of every kind of start. */
+ * rk4 at step 5e-4 (the Binet driver's Simpson rule on dG/dphi = b/(1 +- b w) is then good to
+ * ~1e-11 relative; its dopri5 steps are too long for Simpson to give better than ~1e-6 M even
+ * at 1e-13), on seeded disk hits of every kind of start, disks out to r = 1060. */
 static void test_time(void)
 {
     const int n = 1500;
@@ -500,8 +499,6 @@ static void test_time(void)
         worst = fmax(worst, fabs(a.t_emit - tq) / (1.0 + fabs(tq)));
         evals_time += a.steps;
         evals_plain += a0.steps;
-        if (far)
-            continue;
         o.method = UMB_INTEGRATOR_RK4;
         o.step = 5e-4;
         umb_trace(&ray, &o, &d);
@@ -511,7 +508,7 @@ static void test_time(void)
         CHECK_NEAR(a.t_emit, d.t_emit, 1e-9 * (1.0 + fabs(d.t_emit)));
         worst_rk4 = fmax(worst_rk4, fabs(a.t_emit - d.t_emit) / (1.0 + fabs(d.t_emit)));
     }
-    CHECK(compared > 400 && legs2 > 100 && with_rk4 > 200);
+    CHECK(compared > 400 && legs2 > 100 && with_rk4 > 400);
     printf("time: %d disk hits (%d past a turning point), worst |dt|/(1 + |t|) %.2g against "
            "the quadrature over u, %.2g against rk4 (%d hits); %.1f evaluations per ray with "
            "the time, %.1f without\n", compared, legs2, worst, worst_rk4, with_rk4,

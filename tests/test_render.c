@@ -444,6 +444,64 @@ static void test_turbulence_beauty_only(void)
     umb_scene_free(&s2);
 }
 
+static void test_time_every_method(void)
+{
+    /* physics.time comes from every tracer: the same emission times (to each one's accuracy) on
+     * the disk pixels that both hit as the closed form's, and the error estimate compares them
+     * (against the reference's own time). */
+    const char *base[] = {"camera.inclination=60", "integrator.method=analytic"};
+    const char *methods[][2] = {
+        {"camera.inclination=60", "integrator.method=dopri5"},
+        {"camera.inclination=60", "integrator.method=rk4"},
+        {"camera.inclination=60", "spacetime.spin=1e-9"},
+        {"camera.inclination=60", "integrator.method=seed"},
+        {"camera.inclination=60", "spacetime.spin=0.7"},
+    };
+    /* Binet dopri5: Simpson's rule on its long steps (docs/aovs.md; 4e-6 M here); rk4 at step
+     * 0.02 and Kerr dopri5 at 1e-11 are far better, and the values are float32 (an ulp is 8e-6 M
+     * at 100 M); the seed is first order and starts on the unbent line (0.1-0.3 M); spin 0.7 is
+     * another hole, checked only for a time on every disk pixel. */
+    const double tol[] = {1e-4, 2e-5, 2e-5, 0.5, -1.0};
+    umb_scene s0;
+    umb_image i0;
+    if (render_text(DISTANT, base, 2, &s0, &i0) != 0) {
+        CHECK(0);
+        return;
+    }
+    const size_t n = 21 * 21;
+    for (size_t m = 0; m < sizeof tol / sizeof tol[0]; m++) {
+        umb_scene s1;
+        umb_image i1;
+        if (render_text(DISTANT, methods[m], 2, &s1, &i1) != 0) {
+            CHECK(0);
+            continue;
+        }
+        int disk = 0, timed = 0, both = 0;
+        double worst = 0.0;
+        for (size_t i = 0; i < n; i++) {
+            const float t = i1.aov[UMB_CH_TIME][i], t0 = i0.aov[UMB_CH_TIME][i];
+            if (i1.aov[UMB_CH_HIT][i] != 1.0f)
+                continue;
+            disk++;
+            timed += isfinite(t) && t != 0.0f;
+            if (tol[m] > 0.0 && i0.aov[UMB_CH_HIT][i] == 1.0f) {
+                both++;
+                worst = fmax(worst, fabs((double)t - t0));
+            }
+        }
+        CHECK(disk > 100 && timed == disk);
+        CHECK(tol[m] < 0.0 || (both > 50 && worst <= tol[m]));
+        CHECK(i1.error.max[UMB_CH_TIME] >= 0.0 && i1.error.max[UMB_CH_TIME] < 0.5);
+        printf("physics.time, %s: %d disk pixels, worst difference from the closed form %.2g M, "
+               "error estimate max %.2g M\n", methods[m][1], disk, worst,
+               i1.error.max[UMB_CH_TIME]);
+        umb_image_free(&i1);
+        umb_scene_free(&s1);
+    }
+    umb_image_free(&i0);
+    umb_scene_free(&s0);
+}
+
 static void test_thread_determinism(void)
 {
     /* Same scene, same bits, whatever the thread count (sky and turbulence included). */
@@ -481,6 +539,7 @@ int main(void)
     test_thread_determinism();
     test_sky();
     test_turbulence_beauty_only();
+    test_time_every_method();
     test_frames_static_aovs();
     test_spectral();
     test_face_on();

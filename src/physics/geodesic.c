@@ -132,12 +132,24 @@ void umb_trace(const umb_ray *ray, const umb_trace_opts *opts, umb_trace_result 
     const double h_max = dopri ? 0.5 : opts->step;
     int passed_periapsis = 0;
     double r_end = INFINITY;
-    /* Coordinate time, regularised: G = t + r_*(r) - r_*(r_0) with the tortoise radius
-     * r_* = r + 2 ln(r/2 - 1) obeys dG/dphi = dt/dphi + d(r_*)/dphi = (1/b - w)/(u^2 f), which by the
-     * first integral is b / (1 + b w): finite at u = 0, so rays from infinity have a finite G. */
+    /* Coordinate time, regularised: G = t + s r_*(r) + const with the tortoise radius
+     * r_* = r + 2 ln(r/2 - 1), s = +1 while the ray moves in (w > 0) and -1 while it moves out,
+     * obeys dG/dphi = dt/dphi + s d(r_*)/dphi = (1/b - s w)/(u^2 f), which by the first integral
+     * is b / (1 + s b w): finite at u = 0, so rays from infinity have a finite G, and bounded by
+     * b on either leg (the in-leg form b / (1 + b w) kept on the way out would grow like r^2 and
+     * amplify the state's error there, 2e-3 M at r ~ 100 at the default tolerance). s is held
+     * for a step and flipped after the step in which w changed sign, at that step's end r_1,
+     * which keeps t continuous by adding (s_new - s_old) r_*(r_1) to the constant; the constant
+     * starts as s r_*(r_0), 0 for a start at infinity (a plane wavefront). */
     const int timed = opts->need_time;
     double G = 0.0;
     int G_ok = 1;
+    double s_leg = ray->w0 > 0.0 ? 1.0 : ray->w0 < 0.0 ? -1.0 : (ray->u0 > 1.0 / 3.0 ? 1.0 : -1.0);
+    double G_const = 0.0;
+    if (timed && ray->u0 > 0.0) {
+        const double r0 = 1.0 / ray->u0;
+        G_const = s_leg * (r0 + 2.0 * log(r0 / 2.0 - 1.0));
+    }
 
     for (;;) {
         if (res->steps >= opts->max_steps) {
@@ -202,12 +214,17 @@ void umb_trace(const umb_ray *ray, const umb_trace_opts *opts, umb_trace_result 
             /* Simpson's rule with the midpoint w from the cubic Hermite interpolant (w' known) */
             const double d0 = y.u * (3.0 * y.u - 1.0), d1 = y1.u * (3.0 * y1.u - 1.0);
             const double wm = 0.5 * (y.w + y1.w) + h_try * (d0 - d1) / 8.0;
-            const double b = ray->b;
-            const double f0 = 1.0 + b * y.w, fm = 1.0 + b * wm, f1 = 1.0 + b * y1.w;
+            const double b = ray->b, sb = s_leg * b;
+            const double f0 = 1.0 + sb * y.w, fm = 1.0 + sb * wm, f1 = 1.0 + sb * y1.w;
             if (f0 > 1e-12 && fm > 1e-12 && f1 > 1e-12)
                 G += h_try / 6.0 * (b / f0 + 4.0 * b / fm + b / f1);
             else
-                G_ok = 0; /* outgoing toward infinity: its time is not needed (nor finite) */
+                G_ok = 0; /* not on a ray that reaches a disk */
+            if (s_leg * y1.w < 0.0) { /* a turning point in the step: the next leg */
+                const double r1 = 1.0 / y1.u;
+                G_const -= 2.0 * s_leg * (r1 + 2.0 * log(r1 / 2.0 - 1.0));
+                s_leg = -s_leg;
+            }
         }
         phi += h_try;
         y = y1;
@@ -222,13 +239,9 @@ void umb_trace(const umb_ray *ray, const umb_trace_opts *opts, umb_trace_result 
                 res->outgoing_at_hit = y.w < 0.0;
                 r_end = r;
                 if (timed && G_ok) {
-                    /* t = G - r_*(r) + r_*(r_0); a start at infinity drops the constant r_*(inf) */
+                    /* t = G + const - s r_*(r) */
                     const double rstar = r + 2.0 * log(fmax(r / 2.0 - 1.0, 1e-300));
-                    double t = G - rstar;
-                    if (ray->u0 > 0.0) {
-                        const double r0 = 1.0 / ray->u0;
-                        t += r0 + 2.0 * log(r0 / 2.0 - 1.0);
-                    }
+                    const double t = G + G_const - s_leg * rstar;
                     res->t_emit = -t; /* emitted a time t before it is received */
                     res->time_valid = 1;
                 }
