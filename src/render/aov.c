@@ -26,8 +26,8 @@ const umb_aov_info umb_aov_table[UMB_CH_COUNT] = {
     {"stmap", UMB_AOV_STMAP, "stmap.G", "1",
      "v of the escaping ray's asymptotic direction on a lat-long plate centred on the view"},
     {"time", UMB_AOV_TIME, "physics.time", "M",
-     "coordinate time of emission at the disk hit relative to reception (spin 0 dopri5/rk4; "
-     "0 where none)"},
+     "coordinate time of emission at the disk hit relative to reception (every method; 0 "
+     "where no disk hit)"},
 };
 
 const char *const umb_aov_group_names[UMB_AOV_GROUP_COUNT] = {
