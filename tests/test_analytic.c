@@ -470,7 +470,6 @@ static void test_time(void)
     const int n = 1500;
     int compared = 0, legs2 = 0, with_rk4 = 0;
     double worst = 0.0, worst_rk4 = 0.0;
-    long evals_time = 0, evals_plain = 0;
     for (int i = 0; i < n; i++) {
         umb_ray ray;
         const int kind = i % 3;
@@ -490,15 +489,14 @@ static void test_time(void)
         o.need_time = 1;
         umb_trace(&ray, &o, &a);
         /* the time changes nothing else */
-        CHECK(a.hit == a0.hit && a.r_hit == a0.r_hit && a.order == a0.order);
+        CHECK(a.hit == a0.hit && a.r_hit == a0.r_hit && a.order == a0.order &&
+              a.steps == a0.steps);
         CHECK(!a0.time_valid && a.time_valid);
         compared++;
         legs2 += (ray.w0 > 0.0) == a.outgoing_at_hit;
         const double tq = time_over_u(&ray, &a);
         CHECK_NEAR(a.t_emit, tq, 1e-9 * (1.0 + fabs(tq)));
         worst = fmax(worst, fabs(a.t_emit - tq) / (1.0 + fabs(tq)));
-        evals_time += a.steps;
-        evals_plain += a0.steps;
         o.method = UMB_INTEGRATOR_RK4;
         o.step = 5e-4;
         umb_trace(&ray, &o, &d);
@@ -510,9 +508,8 @@ static void test_time(void)
     }
     CHECK(compared > 400 && legs2 > 100 && with_rk4 > 400);
     printf("time: %d disk hits (%d past a turning point), worst |dt|/(1 + |t|) %.2g against "
-           "the quadrature over u, %.2g against rk4 (%d hits); %.1f evaluations per ray with "
-           "the time, %.1f without\n", compared, legs2, worst, worst_rk4, with_rk4,
-           (double)evals_time / compared, (double)evals_plain / compared);
+           "the quadrature over u, %.2g against rk4 (%d hits)\n", compared, legs2, worst,
+           worst_rk4, with_rk4);
 }
 
 static void test_semantics(void)

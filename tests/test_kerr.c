@@ -1202,7 +1202,7 @@ static void test_time(void)
     const double spins[4] = {0.9, -0.7, 0.998, 1.0};
     for (int si = 0; si < 4; si++) {
         const double a = spins[si];
-        const double r_in = fmax(umb_isco_radius(a), 1.6);
+        const double r_in = fmax(umb_isco_radius(a), 1.01);
         double worst_p = 0.0, worst_d = 0.0;
         int np = 0, nd = 0;
         for (int i = 0; i < 100; i++) {

@@ -478,7 +478,8 @@ void umb_trace_analytic(const umb_ray *ray, const umb_trace_opts *opts, umb_trac
                 res->t_emit = -t; /* emitted a time t before it is received */
                 res->time_valid = 1;
             }
-            res->steps = o.evals;
+            /* steps stays the orbit's count: as with every tracer, the time changes no result
+             * but itself */
         }
         return;
     }

@@ -14,7 +14,8 @@
  * What the result fields mean for this method (see geodesic.h for the fields themselves):
  *   steps   the number of special-function evaluations (R_F calls plus Jacobi-function calls);
  *           opts->max_steps caps it like a step count (a ray over it is UMB_HIT_UNRESOLVED).
- *           With need_time a disk hit adds the Jacobi calls of its time (10 per 2 rad of phi).
+ *           The time's own Jacobi calls (need_time: 10 per 2 rad of phi of a disk hit) are not
+ *           counted or capped: as with every tracer, the time changes no other result.
  *   t_emit  with need_time, at a disk hit: the coordinate time along the exact orbit, by
  *           Gauss-Legendre quadrature in phi of d(t +- r_*)/dphi = b / (1 + b |u'|) on each
  *           leg (analytic.c), the same definition as geodesic.c's; ~1e-12 M.
