@@ -262,12 +262,12 @@ static double time_rate(const kerr_ctx *k, const double *y)
 }
 
 /* The Kerr tortoise radius, d(r_*)/dr = (r^2 + a^2)/Delta, normalised so that r_* - r - 2 ln(r/2)
- * -> 0 at infinity: with k = sqrt(1 - a^2) = (r+ - r-)/2,
- *     r_* = r + ln(Delta/4) - (2/k) atanh(k / (r - 1)),
+ * -> 0 at infinity: with kappa = sqrt(1 - a^2) = (r+ - r-)/2,
+ *     r_* = r + ln(Delta/4) - (2/kappa) atanh(kappa / (r - 1)),
  * which is r + 2 ln(r/2 - 1) at a = 0, and is the textbook
  * r + (2 r+ ln((r - r+)/2) - 2 r- ln((r - r-)/2)) / (r+ - r-) written so that |a| -> 1 is regular
- * (atanh(z)/k -> 1/(r - 1) as k -> 0, the extremal r + 2 ln((r - 1)/2) - 2/(r - 1)).
- * (d/dr: 1 + 2(r - 1)/Delta + 2/((r - 1)^2 - k^2) = 1 + 2r/Delta.) Needs r > r+. */
+ * (atanh(z)/kappa -> 1/(r - 1) as kappa -> 0: the extremal r + 2 ln((r - 1)/2) - 2/(r - 1)).
+ * (d/dr: 1 + 2(r - 1)/Delta + 2/((r - 1)^2 - kappa^2) = 1 + 2r/Delta.) Needs r > r+. */
 static double tortoise(const kerr_ctx *k, double r)
 {
     const double x = r - 1.0, kappa = 0.5 * (k->rp - k->rm), z = kappa / x;
