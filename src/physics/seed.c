@@ -14,15 +14,18 @@
  * has its remaining bending to infinity added by a tight dopri5 completion, as for every method.
  *
  * The emission time (need_time) is summed along the march's own steps, at the march's accuracy
- * (first order; ~0.1 M, tests/test_physics.c). The shape motion sweeps the orbit angle at
+ * (first order: 0.05 M in the default render, 0.2 M for a face-on ray from infinity; docs/aovs.md,
+ * tests/test_physics.c). The shape motion sweeps the orbit angle at
  * dphi/ds = h / r^2, and dt/dphi = 1/(b u^2 (1 - 2u)) (Chandrasekhar 1983, eq. 20.8), so
  *     dt/ds = (h/b) / (1 - 2/r),
  * h/b being 1 from infinity and constant in any case (h is exactly conserved by the update), and
  * each step adds ds (h/b) times the mean of 1/(1 - 2/r) at its two ends (the trapezoid rule on
  * the march's radii; a crossing, the fraction of the step up to it). A start at infinity begins
  * on the unbent line at r_s with the regularised time of that point, t + r_* - r_*(inf) =
- * -sqrt(r_s^2 - b^2) - 2 ln(r_s/2 - 1) (flat-space G = r_s - sqrt(r_s^2 - b^2) up to O(b^2/r_s^2)
- * corrections, less r_*(r_s)), as the other methods define it (geodesic.h).
+ * -sqrt(r_s^2 - b^2) - 2 ln(r_s/2 - 1) (the flat-space G = r_s - sqrt(r_s^2 - b^2), 8e-4 M from
+ * the exact orbit's for b = 10 and r_s = 40, less r_*(r_s)), as the other methods define it
+ * (geodesic.h). Most of the seed's error from infinity is rather that the unbent start puts it on
+ * an orbit of slightly different b.
  */
 #include <math.h>
 
