@@ -176,7 +176,7 @@ static const char *SCENE =
     "camera: {model: pinhole, distance: 40, fov: 45, inclination: 75}\n"
     "image: {width: 64, height: 36, samples: 1}\n"
     "disk: {outer: 16, temperature: 8000}\n"
-    "output: {aovs: [hit, rhit, redshift], exposure: 0}\n";
+    "output: {aovs: [hit, rhit, redshift, time], exposure: 0}\n";
 
 static int render(const char *const *sets, int n, umb_image *img)
 {
@@ -199,6 +199,7 @@ typedef struct {
     double a_min;        /* smallest A of the soft render where the thin disk is hit */
     double rhit_med;     /* median |rhit difference| */
     double beauty_med;   /* median relative |beauty difference| (luminance-like: R+G+B) */
+    double time_med;     /* median |physics.time difference|, M */
 } compare;
 
 static int cmp_d(const void *x, const void *y)
@@ -209,9 +210,10 @@ static int cmp_d(const void *x, const void *y)
 
 static compare compare_to_thin(const umb_image *thin, const umb_image *soft)
 {
-    compare c = {0, 1.0, 0.0, 0.0};
+    compare c = {0, 1.0, 0.0, 0.0, 0.0};
     const size_t np = (size_t)thin->width * thin->height;
     double *dr = malloc(np * sizeof *dr), *db = malloc(np * sizeof *db);
+    double *dt = malloc(np * sizeof *dt);
     for (size_t i = 0; i < np; i++) {
         if (thin->aov[UMB_CH_HIT][i] != UMB_HIT_DISK)
             continue;
@@ -224,6 +226,7 @@ static compare compare_to_thin(const umb_image *thin, const umb_image *soft)
             continue;
         dr[c.n] = fabs(soft->aov[UMB_CH_RHIT][i] - thin->aov[UMB_CH_RHIT][i]);
         db[c.n] = fabs(b1 / b0 - 1.0);
+        dt[c.n] = fabs(soft->aov[UMB_CH_TIME][i] - thin->aov[UMB_CH_TIME][i]);
         c.n++;
     }
     if (c.n) {
@@ -231,9 +234,12 @@ static compare compare_to_thin(const umb_image *thin, const umb_image *soft)
         qsort(db, c.n, sizeof *db, cmp_d);
         c.rhit_med = dr[c.n / 2];
         c.beauty_med = db[c.n / 2];
+        qsort(dt, c.n, sizeof *dt, cmp_d);
+        c.time_med = dt[c.n / 2];
     }
     free(dr);
     free(db);
+    free(dt);
     return c;
 }
 
@@ -243,18 +249,23 @@ static void test_opaque_limit(const char *spin)
     CHECK(render(&spin, 1, &thin) == 0);
     double prev_r = INFINITY, prev_b = INFINITY;
     const char *hs[] = {"disk.thickness=0.1", "disk.thickness=0.01", "disk.thickness=0.001"};
+    const double H[] = {0.1, 0.01, 0.001};
     for (int k = 0; k < 3; k++) {
         const char *sets[] = {spin, hs[k], "disk.opacity=1000"};
         CHECK(render(sets, 3, &soft) == 0);
         const compare c = compare_to_thin(&thin, &soft);
         fprintf(stderr, "%s H %s tau 1000: %d pixels, A min %.9f, rhit median %.2e M, beauty "
-                        "median %.2e\n", spin, hs[k] + 15, c.n, c.a_min, c.rhit_med, c.beauty_med);
+                        "median %.2e, time median %.2e M\n", spin, hs[k] + 15, c.n, c.a_min, c.rhit_med,
+                c.beauty_med, c.time_med);
         /* opaque: what the thin disk covers, the slab covers, to the tracer's stopping point */
         CHECK(c.a_min > 1.0 - 2e-6);
         CHECK(c.n > 500);
         /* ... and converging to it as H -> 0, at least 5x per decade (linear in H) */
         CHECK(c.rhit_med < 0.2 * prev_r || c.rhit_med < 1e-5);
         CHECK(c.beauty_med < 0.2 * prev_b || c.beauty_med < 1e-4);
+        /* the emission time of the tau = 1 point: within a few H of the plane's (light
+         * crosses the slab's upper layers in ~ H sqrt(2 ln tau) / cos i) */
+        CHECK(c.time_med < 20.0 * H[k]);
         prev_r = c.rhit_med;
         prev_b = c.beauty_med;
         umb_image_free(&soft);

@@ -65,17 +65,13 @@ static void set_hit_azimuth(const umb_ray *ray, umb_trace_result *res)
     res->hit_azimuth = atan2(p[1], p[0]);
 }
 
-/* t_emit from the regularised time G = t + r_*(r) - r_*(r_0) at radius r: t = G - r_*(r) +
- * r_*(r_0), a start at infinity dropping the constant r_*(inf); emitted t before reception. */
-static double emission_time(const umb_ray *ray, double G, double r)
+/* t_emit at radius r from the leg-regularised time (see the driver): the backward ray's
+ * coordinate time is t = G + G_const - s r_*(r) with r_* = r + 2 ln(r/2 - 1) and s the leg's
+ * direction; emitted t before it is received. */
+static double emission_time(double G, double G_const, double s_leg, double r)
 {
     const double rstar = r + 2.0 * log(fmax(r / 2.0 - 1.0, 1e-300));
-    double t = G - rstar;
-    if (ray->u0 > 0.0) {
-        const double r0 = 1.0 / ray->u0;
-        t += r0 + 2.0 * log(r0 / 2.0 - 1.0);
-    }
-    return -t;
+    return -(G + G_const - s_leg * rstar);
 }
 
 static void trace_radial(const umb_ray *ray, umb_trace_result *res)
@@ -214,12 +210,24 @@ void umb_trace_layer(const umb_ray *ray, const umb_trace_opts *opts, const umb_l
     const double h_max = dopri ? 0.5 : opts->step;
     int passed_periapsis = 0;
     double r_end = INFINITY;
-    /* Coordinate time, regularised: G = t + r_*(r) - r_*(r_0) with the tortoise radius
-     * r_* = r + 2 ln(r/2 - 1) obeys dG/dphi = dt/dphi + d(r_*)/dphi = (1/b - w)/(u^2 f), which by the
-     * first integral is b / (1 + b w): finite at u = 0, so rays from infinity have a finite G. */
+    /* Coordinate time, regularised: G = t + s r_*(r) + const with the tortoise radius
+     * r_* = r + 2 ln(r/2 - 1), s = +1 while the ray moves in (w > 0) and -1 while it moves out,
+     * obeys dG/dphi = dt/dphi + s d(r_*)/dphi = (1/b - s w)/(u^2 f), which by the first integral
+     * is b / (1 + s b w): finite at u = 0, so rays from infinity have a finite G, and bounded by
+     * b on either leg (the in-leg form b / (1 + b w) kept on the way out would grow like r^2 and
+     * amplify the state's error there, 2e-3 M at r ~ 100 at the default tolerance). s is held
+     * for a step and flipped after the step in which w changed sign, at that step's end r_1,
+     * which keeps t continuous by adding (s_new - s_old) r_*(r_1) to the constant; the constant
+     * starts as s r_*(r_0), 0 for a start at infinity (a plane wavefront). */
     const int timed = opts->need_time;
     double G = 0.0;
     int G_ok = 1;
+    double s_leg = ray->w0 > 0.0 ? 1.0 : ray->w0 < 0.0 ? -1.0 : (ray->u0 > 1.0 / 3.0 ? 1.0 : -1.0);
+    double G_const = 0.0;
+    if (timed && ray->u0 > 0.0) {
+        const double r0 = 1.0 / ray->u0;
+        G_const = s_leg * (r0 + 2.0 * log(r0 / 2.0 - 1.0));
+    }
 
     for (;;) {
         if (res->steps >= opts->max_steps) {
@@ -286,15 +294,20 @@ void umb_trace_layer(const umb_ray *ray, const umb_trace_opts *opts, const umb_l
         const double d0 = y.u * (3.0 * y.u - 1.0), d1 = y1.u * (3.0 * y1.u - 1.0);
         const double wm = 0.5 * (y.w + y1.w) + h_try * (d0 - d1) / 8.0;
         const double um = 0.5 * (y.u + y1.u) + h_try * (y.w - y1.w) / 8.0;
-        const double G0 = G;
+        const double G0 = G, G_const0 = G_const, s_leg0 = s_leg;
         if (timed) {
-            /* Simpson's rule on dG/dphi = b / (1 + b w) */
-            const double b = ray->b;
-            const double f0 = 1.0 + b * y.w, fm = 1.0 + b * wm, f1 = 1.0 + b * y1.w;
+            /* Simpson's rule on dG/dphi = b / (1 + s b w) */
+            const double b = ray->b, sb = s_leg * b;
+            const double f0 = 1.0 + sb * y.w, fm = 1.0 + sb * wm, f1 = 1.0 + sb * y1.w;
             if (f0 > 1e-12 && fm > 1e-12 && f1 > 1e-12)
                 G += h_try / 6.0 * (b / f0 + 4.0 * b / fm + b / f1);
             else
-                G_ok = 0; /* outgoing toward infinity: its time is not needed (nor finite) */
+                G_ok = 0; /* not on a ray that reaches a disk */
+            if (s_leg * y1.w < 0.0) { /* a turning point in the step: the next leg */
+                const double r1 = 1.0 / y1.u;
+                G_const -= 2.0 * s_leg * (r1 + 2.0 * log(r1 / 2.0 - 1.0));
+                s_leg = -s_leg;
+            }
         }
         if (layer) {
             /* Simpson's rule on the Gaussian; the step cap keeps |dz| <= 0.4 H */
@@ -315,11 +328,14 @@ void umb_trace_layer(const umb_ray *ray, const umb_trace_opts *opts, const umb_l
                 seg.column = col;
                 seg.order = res->order;
                 seg.time_valid = timed && G_ok;
-                seg.t_emit = seg.time_valid ? emission_time(ray, 0.5 * (G0 + G), seg.r) : 0.0;
                 seg.r_ends[0] = 1.0 / y.u;
                 seg.r_ends[1] = 1.0 / y1.u;
-                seg.t_ends[0] = seg.time_valid ? emission_time(ray, G0, seg.r_ends[0]) : 0.0;
-                seg.t_ends[1] = seg.time_valid ? emission_time(ray, G, seg.r_ends[1]) : 0.0;
+                /* each end in its own leg's form (they agree at a turning point) */
+                seg.t_ends[0] =
+                    seg.time_valid ? emission_time(G0, G_const0, s_leg0, seg.r_ends[0]) : 0.0;
+                seg.t_ends[1] =
+                    seg.time_valid ? emission_time(G, G_const, s_leg, seg.r_ends[1]) : 0.0;
+                seg.t_emit = 0.5 * (seg.t_ends[0] + seg.t_ends[1]);
                 if (layer->segment(layer->ctx, &seg)) {
                     res->hit = UMB_HIT_DISK;
                     res->r_hit = seg.r;
@@ -348,7 +364,7 @@ void umb_trace_layer(const umb_ray *ray, const umb_trace_opts *opts, const umb_l
                 res->outgoing_at_hit = y.w < 0.0;
                 r_end = r;
                 if (timed && G_ok) {
-                    res->t_emit = emission_time(ray, G, r);
+                    res->t_emit = emission_time(G, G_const, s_leg, r);
                     res->time_valid = 1;
                 }
                 break;
