@@ -25,4 +25,9 @@ run "analytic" "${common[@]}" --set integrator.method=analytic
 run "dopri5 default, no AOVs" "${common[@]}" --set 'output.aovs=[]'
 run "dopri5 default, 4 samples" --set image.samples=4
 run "Kerr a=0.9 dopri5 1e-9" "${common[@]}" --set spacetime.spin=0.9 --set integrator.tolerance=1e-9
+run "soft disk H=0.3 tau=5" "${common[@]}" --set disk.thickness=0.3 --set disk.opacity=5
+run "soft disk H=0.3 tau=0.05" "${common[@]}" --set disk.thickness=0.3 --set disk.opacity=0.05
+run "Kerr a=0.9 soft H=0.3 tau=5" "${common[@]}" --set spacetime.spin=0.9 \
+    --set integrator.tolerance=1e-9 --set disk.thickness=0.3 --set disk.opacity=5
+run "starfield sky" "${common[@]}" --set sky.model=starfield --set sky.exposure=40
 echo "machine: $(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p' | head -1)"
