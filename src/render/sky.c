@@ -339,33 +339,160 @@ static int visit_level(const umb_sky *sky, int k, const query *Q, star_fn fn, vo
 }
 
 /* ------------------------------------------------------------------------------------------
- * The kernel: a von Mises-Fisher distribution on the sphere (Fisher 1953), the sphere's
- * Gaussian, f = kappa / (2 pi (1 - e^-2kappa)) exp(-kappa c^2 / 2) with c = |dir - star| the
- * chord (1 - cos angle = c^2/2) and kappa = 1/s^2, s the radius; for small s it is the plane
- * Gaussian exp(-angle^2 / 2 s^2) / (2 pi s^2). Truncated at chord C = CUT s and renormalised
- * (the mass inside chord C is 1 - exp(-kappa C^2 / 2)), so its integral over the sphere is
- * exactly 1 for any radius: flux is conserved whatever the footprint.
- * Why s = max(star_radius, footprint) and not less: samples a distance p apart see a
- * Gaussian's total with a ripple of amplitude 2 exp(-2 pi^2 s^2 / p^2) per axis (Poisson
- * summation); with s = the beam's radius sqrt(dOmega/pi) = 0.56 p that is 0.37 % (1.5 % peak
- * to peak over both axes, measured in test_sky): no visible flicker as a star crosses
- * pixels. A narrower kernel twinkles (s = p/4: 58 % per axis).
+ * The kernel: a Gaussian on the sphere, of covariance C = star_radius^2 I + the ray's beam
+ * (umb_sky_beam), in the tangent plane at the lookup direction d.
+ *
+ * Coordinates: the Lambert azimuthal equal-area projection around d (Snyder 1987, "Map
+ * Projections - A Working Manual", USGS PP 1395, ch. 24): a point s at angle theta from d
+ * goes to x = 2 sin(theta/2) t = c t, t the unit tangent toward s and c = |s - d| the chord,
+ * i.e. x = (s.e1, s.e2) / sqrt(1 - c^2/4) for an orthonormal e1, e2 across d (the tangential
+ * part of s - d has length sin theta = c sqrt(1 - c^2/4)). The projection keeps areas, so
+ *   K(s) = exp(-Q/2) / (2 pi sqrt(det C) (1 - e^(-m^2/2))),  Q = x^T C^-1 x <= m^2,
+ * a plane Gaussian truncated at Mahalanobis radius m and renormalised (the mass of a 2-D
+ * Gaussian inside Q <= m^2 is 1 - e^(-m^2/2)), has integral exactly 1 over the sphere
+ * whenever the ellipse fits in the projection's disk |x| <= 2: m = min(CUT, 2 / sigma_max).
+ * For C = s^2 I, Q = c^2 / s^2 and K is exactly the von Mises-Fisher distribution (Fisher
+ * 1953) f = kappa e^(-kappa c^2/2) / (2 pi (1 - e^(-kappa C^2/2))), kappa = 1/s^2, cut at
+ * chord C = min(CUT s, 2): the sphere's own Gaussian, for any radius up to pi.
+ * The kernel is evaluated with the beam of the ray (the lookup), not of the star: seen from
+ * the star it is the same Gaussian with C carried along the great circle from d (Q only
+ * depends on the pair), so a beam that is constant over the star's image is normalised
+ * exactly up to the sphere's holonomy (O(area) relative), and flux is conserved.
+ *
+ * Why the beam: a pixel's samples see the sky through the lens, and the beam C_b = J J^T
+ * share / pi (J the image-to-sky Jacobian, share the sample's part of a pixel) is the patch
+ * of sky one sample stands for. Seen back in the image, K is a Gaussian of covariance
+ * J^-1 C J^-T = star_radius^2 (J^T J)^-1 + (share / pi) I: the beam's part is round and one
+ * sample wide whatever the lens does, so a point star is imaged as a point, and the image
+ * carries the flux times |det J|^-1, the magnification. Samples p apart see a Gaussian's
+ * total with a ripple of amplitude 2 exp(-2 pi^2 s^2 / p^2) per axis (Poisson summation);
+ * with s = sqrt(share / pi) = 0.56 p that is 0.37 % (1.5 % peak to peak over both axes,
+ * measured in test_sky): no visible flicker as a star crosses pixels. A narrower kernel
+ * twinkles (s = p/4: 58 % per axis).
+ *
+ * Cost bound: the catalogue is searched over the cap of the ellipse's longer axis, so a long
+ * thin kernel (the beam near the photon ring, squeezed radially on the image: hugely
+ * stretched radially on the sky) visits sigma_max / sigma_min times the cells its area
+ * holds. The shorter axis is therefore kept >= sigma_max / KERNEL_MAX_RATIO (flux is still
+ * conserved: the kernel stays normalised; such stars are drawn as short arcs, only within a
+ * few pixels of the photon ring, docs/sky.md).
  * ------------------------------------------------------------------------------------------ */
+#define KERNEL_MAX_RATIO 8.0
+
 typedef struct {
-    double sigma, kappa, chord_max, ln_norm;
+    int iso;                /* C = s^2 I: Q = kappa c^2, the von Mises-Fisher form */
+    double kappa;           /* iso: 1/s^2 */
+    double e1[3], e2[3];    /* orthonormal basis across the lookup direction (not iso) */
+    double i11, i12, i22;   /* C^-1 in (e1, e2) */
+    double m2;              /* the cut, Q <= m2 */
+    double chord_max;       /* every point inside the cut is within this chord of d */
+    double ln_norm;         /* -ln(2 pi sqrt(det C) (1 - e^(-m2/2))) */
+    double area;            /* solid angle inside the cut: pi m2 sqrt(det C) */
 } kernel;
 
-static kernel make_kernel(const umb_sky *sky, double footprint)
+/* An orthonormal pair across the unit vector d (a fixed function of d). */
+static void tangent_basis(const double d[3], double e1[3], double e2[3])
+{
+    /* e1 = a x d with a the axis least aligned with d: never near-parallel. */
+    const int ax = fabs(d[0]) < 0.6 ? 0 : (fabs(d[1]) < 0.6 ? 1 : 2);
+    const double a[3] = {ax == 0, ax == 1, ax == 2};
+    e1[0] = a[1] * d[2] - a[2] * d[1];
+    e1[1] = a[2] * d[0] - a[0] * d[2];
+    e1[2] = a[0] * d[1] - a[1] * d[0];
+    const double n = sqrt(dot3(e1, e1));
+    for (int k = 0; k < 3; k++)
+        e1[k] /= n;
+    e2[0] = d[1] * e1[2] - d[2] * e1[1];
+    e2[1] = d[2] * e1[0] - d[0] * e1[2];
+    e2[2] = d[0] * e1[1] - d[1] * e1[0];
+}
+
+/* The cut, normalisation and area of a kernel with covariance eigenvalues l1 >= l2. */
+static void kernel_finish(kernel *K, double l1, double l2)
+{
+    const double sd = sqrt(l1 * l2), smax = sqrt(l1);
+    const double m = fmin(UMB_SKY_KERNEL_CUT, 2.0 / smax);
+    K->m2 = m * m;
+    K->chord_max = fmin(m * smax, 2.0);
+    const double mass = -expm1(-0.5 * K->m2);
+    K->ln_norm = -log(TWO_PI * sd * mass);
+    K->area = UMB_PI * K->m2 * sd;
+}
+
+/* Isotropic: radius sqrt(star_radius^2 + footprint^2) (a footprint that is not a finite
+ * number >= 0 counts as 0), at most pi. */
+static kernel make_kernel_iso(const umb_sky *sky, double footprint)
 {
     kernel K;
-    K.sigma = isfinite(footprint) && footprint > sky->sigma_min ? footprint : sky->sigma_min;
-    if (K.sigma > UMB_PI)
-        K.sigma = UMB_PI;
-    K.kappa = 1.0 / (K.sigma * K.sigma);
-    K.chord_max = fmin(UMB_SKY_KERNEL_CUT * K.sigma, 2.0);
-    const double mass = -expm1(-0.5 * K.kappa * K.chord_max * K.chord_max);
-    K.ln_norm = log(K.kappa / (TWO_PI * mass));
+    memset(&K, 0, sizeof K);
+    const double f = isfinite(footprint) && footprint > 0.0 ? fmin(footprint, UMB_PI) : 0.0;
+    double s2 = sky->sigma_min * sky->sigma_min + f * f;
+    if (s2 > UMB_PI * UMB_PI)
+        s2 = UMB_PI * UMB_PI;
+    K.iso = 1;
+    K.kappa = 1.0 / s2;
+    kernel_finish(&K, s2, s2); /* the cut at chord min(CUT s, 2), as the vMF form */
     return K;
+}
+
+/* The kernel along the unit vector d for a ray with this beam (NULL: no beam, the star's
+ * own radius only). A beam with non-finite components counts as none. */
+static kernel make_kernel(const umb_sky *sky, const double d[3], const umb_sky_beam *beam)
+{
+    const double r2 = sky->sigma_min * sky->sigma_min;
+    double u1 = 0.0, u2 = 0.0, v1 = 0.0, v2 = 0.0, e1[3], e2[3];
+    tangent_basis(d, e1, e2);
+    if (beam) {
+        u1 = dot3(beam->u, e1), u2 = dot3(beam->u, e2);
+        v1 = dot3(beam->v, e1), v2 = dot3(beam->v, e2);
+        if (!isfinite(u1 + u2 + v1 + v2))
+            u1 = u2 = v1 = v2 = 0.0;
+    }
+    if (u1 == 0.0 && u2 == 0.0 && v1 == 0.0 && v2 == 0.0)
+        return make_kernel_iso(sky, 0.0);
+    /* C = r^2 I + A A^T with A = [u v] in (e1, e2); its eigen-decomposition. */
+    const double s11 = r2 + u1 * u1 + v1 * v1, s22 = r2 + u2 * u2 + v2 * v2;
+    const double s12 = u1 * u2 + v1 * v2;
+    const double half = 0.5 * (s11 + s22), disc = hypot(0.5 * (s11 - s22), s12);
+    double l1 = half + disc;
+    double l2 = (s11 * s22 - s12 * s12) / l1; /* det / l1: no cancellation for thin beams */
+    const double ang = 0.5 * atan2(2.0 * s12, s11 - s22); /* the longer axis */
+    const double c = cos(ang), s = sin(ang);
+    if (l1 > UMB_PI * UMB_PI)
+        l1 = UMB_PI * UMB_PI;
+    if (!(l2 >= l1 / (KERNEL_MAX_RATIO * KERNEL_MAX_RATIO)))
+        l2 = l1 / (KERNEL_MAX_RATIO * KERNEL_MAX_RATIO);
+    if (l2 > l1)
+        l2 = l1;
+    kernel K;
+    memset(&K, 0, sizeof K);
+    for (int k = 0; k < 3; k++)
+        K.e1[k] = e1[k], K.e2[k] = e2[k];
+    K.i11 = c * c / l1 + s * s / l2;
+    K.i12 = c * s * (1.0 / l1 - 1.0 / l2);
+    K.i22 = s * s / l1 + c * c / l2;
+    kernel_finish(&K, l1, l2);
+    return K;
+}
+
+/* Q of the star at unit s, chord^2 = |s - d|^2 from the lookup direction; INFINITY where the
+ * projection does not reach (s antipodal to d). */
+static double kernel_q(const kernel *K, const double s[3], double chord2)
+{
+    if (K->iso)
+        return K->kappa * chord2;
+    const double den = 1.0 - 0.25 * chord2;
+    if (!(den > 0.0))
+        return INFINITY;
+    const double t1 = dot3(s, K->e1), t2 = dot3(s, K->e2);
+    return (K->i11 * t1 * t1 + 2.0 * K->i12 * t1 * t2 + K->i22 * t2 * t2) / den;
+}
+
+/* 1 if a star at Q, chord^2 is inside the kernel's cut. Isotropic: the chord test alone (the
+ * same cut, kept as the lookup's own test so both agree to the bit). */
+static int kernel_inside(const kernel *K, double q, double chord2)
+{
+    return chord2 <= K->chord_max * K->chord_max && (K->iso || q <= K->m2);
 }
 
 /* Angle of the cap of chord c: 2 asin(c/2). */
@@ -374,14 +501,14 @@ static double cap_angle(double chord)
     return chord >= 2.0 ? UMB_PI : 2.0 * asin(0.5 * chord);
 }
 
-/* Adds one star's XYZ: a blackbody at nu T times its solid angle times the kernel.
+/* Adds one star's XYZ: a blackbody at nu T times its solid angle times the kernel at Q.
  * In logs, so that any exposure that keeps the result finite is usable (colour.h). */
 static void add_star_xyz(const umb_sky *sky, const kernel *K, double lnT, double ln_omega,
-                         double chord2, double ln_scale, double ln_nu, double xyz[3])
+                         double q, double ln_scale, double ln_nu, double xyz[3])
 {
     double l[3];
     ln_xyz(sky, ln_nu + lnT, l);
-    const double ln_w = ln_omega + K->ln_norm - 0.5 * K->kappa * chord2 + ln_scale;
+    const double ln_w = ln_omega + K->ln_norm - 0.5 * q + ln_scale;
     for (int c = 0; c < 3; c++)
         xyz[c] += exp(fmin(l[c] + ln_w, LN_CAP));
 }
@@ -423,29 +550,31 @@ typedef struct {
 static void star_to_rgb(void *vctx, const umb_sky *sky, int level, const double s[3],
                         double chord2, double u_t, double flux)
 {
-    (void)s;
     rgb_ctx *c = vctx;
+    const double q = kernel_q(c->K, s, chord2);
+    if (!kernel_inside(c->K, q, chord2))
+        return; /* in the cap of the longer axis, outside the ellipse: no colour to compute */
     const double lnT = ln_temperature_of(u_t);
     double l[3];
     ln_xyz(sky, lnT, l);
     const double ln_omega = log(flux) - l[1];
-    add_star_xyz(sky, c->K, lnT, ln_omega, chord2, c->ln_scale + c->ln_keep[level], c->ln_nu,
+    add_star_xyz(sky, c->K, lnT, ln_omega, q, c->ln_scale + c->ln_keep[level], c->ln_nu,
                  c->xyz);
 }
 
-static int starfield_xyz(const umb_sky *sky, const double q[3], double footprint,
+/* The starfield along the unit vector q (catalogue frame) through kernel K (built at q). */
+static int starfield_xyz(const umb_sky *sky, const double q[3], const kernel *K,
                          double ln_scale, double ln_nu, double xyz[3])
 {
-    const kernel K = make_kernel(sky, footprint);
-    rgb_ctx c = {.K = &K, .ln_scale = ln_scale, .ln_nu = ln_nu, .xyz = {0, 0, 0}};
-    const double cap = UMB_PI * K.chord_max * K.chord_max; /* solid angle of the kernel's cap */
+    rgb_ctx c = {.K = K, .ln_scale = ln_scale, .ln_nu = ln_nu, .xyz = {0, 0, 0}};
     query Q;
-    make_query(q, cap_angle(K.chord_max), K.chord_max, &Q);
+    make_query(q, cap_angle(K->chord_max), K->chord_max, &Q);
     double mean_weight = 0.0; /* sum over levels of w_k D_k E[F_k] */
     int work = 0;
     for (int k = 0; k < sky->nlevels; k++) {
         const umb_sky_level *lv = &sky->level[k];
-        const double w = lod_weight(lv->density * cap);
+        /* expected stars inside the kernel's cut (its solid angle: the cap for a round one) */
+        const double w = lod_weight(lv->density * K->area);
         mean_weight += w * lv->density * lv->mean_flux;
         if (w >= 1.0)
             continue;
@@ -525,48 +654,83 @@ static void bilinear(const umb_sky_mip *m, double s, double t, double out[3])
     }
 }
 
-/* One mip level's value over the footprint: bilinear taps spread along the longitude where
- * the level's texels are narrower in longitude than the footprint (toward the poles, where
- * lat-long texels shrink as cos(lat)); 16 at most. Returns the texel fetches. */
-static int level_sample(const umb_sky_mip *m, double lon, double t, double coslat, double sigma,
+/* A lookup's footprint in the (lon, lat) plane, where the texels of every level are square
+ * (2 pi / w = pi / h): a box 2 major long along the unit (a_lon, a_lat) and 2 minor wide. */
+typedef struct {
+    double a_lon, a_lat, major, minor;
+} map_footprint;
+
+/* The box of a Gaussian footprint of covariance C (rad^2) in the (east, north) tangent basis
+ * at latitude lat: in (lon, lat), C becomes D C D with D = diag(1 / cos lat, 1) (a step east
+ * of x radians is x / cos lat of longitude); its axes are the box's half-lengths. */
+static void map_footprint_of(double c11, double c12, double c22, double coslat,
+                             map_footprint *f)
+{
+    const double ic = 1.0 / fmax(coslat, 1e-6);
+    const double t11 = c11 * ic * ic, t12 = c12 * ic, t22 = c22;
+    const double half = 0.5 * (t11 + t22), disc = hypot(0.5 * (t11 - t22), t12);
+    const double l1 = half + disc, l2 = l1 > 0.0 ? fmax((t11 * t22 - t12 * t12) / l1, 0.0) : 0.0;
+    const double ang = 0.5 * atan2(2.0 * t12, t11 - t22); /* 0 when east is the longer axis */
+    f->a_lon = cos(ang), f->a_lat = sin(ang);
+    f->major = isfinite(l1) ? sqrt(l1) : UMB_PI;
+    f->minor = isfinite(l2) ? sqrt(l2) : 0.0;
+    /* no wider than the whole longitude range (toward the poles) */
+    if (fabs(f->a_lon) * 2.0 * f->major > TWO_PI)
+        f->major = UMB_PI / fabs(f->a_lon);
+    f->minor = fmin(f->minor, f->major);
+}
+
+/* One mip level's value over the box: bilinear taps about one of this level's texels apart
+ * along its longer axis (16 at most), each at most a texel wide across it. Returns the texel
+ * fetches. */
+static int level_sample(const umb_sky_mip *m, double lon, double lat, const map_footprint *f,
                         double out[3])
 {
-    const double span = fmin(2.0 * sigma / fmax(coslat, 1e-6), TWO_PI); /* radians of lon */
+    const double span = 2.0 * f->major;
     int n = (int)lround(span / (TWO_PI / m->w)); /* taps about one texel apart */
     n = n < 1 ? 1 : (n > 16 ? 16 : n);
     out[0] = out[1] = out[2] = 0.0;
     for (int i = 0; i < n; i++) {
         double v[3];
-        const double l = n == 1 ? lon : lon + ((i + 0.5) / n - 0.5) * span;
-        bilinear(m, s_of_lon(l), t, v);
+        const double o = n == 1 ? 0.0 : ((i + 0.5) / n - 0.5) * span;
+        const double la = fmin(fmax(lat + f->a_lat * o, -0.5 * UMB_PI), 0.5 * UMB_PI);
+        bilinear(m, s_of_lon(lon + f->a_lon * o), 0.5 - la / UMB_PI, v);
         out[0] += v[0] / n, out[1] += v[1] / n, out[2] += v[2] / n;
     }
     return 4 * n;
 }
 
-/* The map's ACEScg along the unit vector d: mip level from the footprint (a texel of level
- * L is 2^L base texels, pi 2^L / h0 radians tall; level L = log2(2 sigma h0 / pi) makes the
- * texel as tall as the footprint's diameter), linear between the two nearest levels. */
-static int map_rgb(const umb_sky *sky, const double d[3], double time, double footprint,
-                   double rgb[3])
+/* The map's ACEScg along the unit vector d over a footprint of covariance C (rad^2, in the
+ * (east, north) basis). Anisotropic filtering, as texture hardware does it (the
+ * EXT_texture_filter_anisotropic rule; Heckbert 1989, "Fundamentals of Texture Mapping and
+ * Image Warping", for the ellipse): the mip level from the box's shorter axis, so nothing is
+ * blurred beyond the beam across it, and up to 16 taps along the longer one, so nothing
+ * aliases along it; beyond 16 taps the level rises to major / 16 (bounded cost). A texel of
+ * level L is 2^L base texels, pi 2^L / h0 radians tall; level L = log2(2 s h0 / pi) makes it
+ * as tall as the footprint's diameter 2 s; linear between the two nearest levels. Why not
+ * the longer axis alone: near the hole the beam is stretched several times more one way
+ * than the other, and that rule blurs the lensed map across the arcs by the same factor; the
+ * area (geometric mean) would still alias along the long axis. */
+static int map_rgb(const umb_sky *sky, const double d[3], double time, double c11, double c12,
+                   double c22, double rgb[3])
 {
     double lon, lat;
     map_lon_lat(sky, d, time, &lon, &lat);
-    const double t = 0.5 - lat / UMB_PI;
-    const double sigma = isfinite(footprint) && footprint > 0.0 ? footprint : 0.0;
-    const double coslat = cos(lat);
+    map_footprint f;
+    map_footprint_of(c11, c12, c22, cos(lat), &f);
+    const double sigma = fmax(f.minor, f.major / 16.0);
     const double lod = sigma > 0.0 ? log2(2.0 * sigma * sky->mip[0].h / UMB_PI) : -1.0;
     if (!(lod > 0.0))
-        return level_sample(&sky->mip[0], lon, t, coslat, sigma, rgb);
+        return level_sample(&sky->mip[0], lon, lat, &f, rgb);
     if (lod >= sky->nmips - 1)
-        return level_sample(&sky->mip[sky->nmips - 1], lon, t, coslat, sigma, rgb);
+        return level_sample(&sky->mip[sky->nmips - 1], lon, lat, &f, rgb);
     const int l0 = (int)lod;
-    const double f = lod - l0;
+    const double fr = lod - l0;
     double a[3], b[3];
-    int work = level_sample(&sky->mip[l0], lon, t, coslat, sigma, a);
-    work += level_sample(&sky->mip[l0 + 1], lon, t, coslat, sigma, b);
+    int work = level_sample(&sky->mip[l0], lon, lat, &f, a);
+    work += level_sample(&sky->mip[l0 + 1], lon, lat, &f, b);
     for (int k = 0; k < 3; k++)
-        rgb[k] = (1.0 - f) * a[k] + f * b[k];
+        rgb[k] = (1.0 - fr) * a[k] + fr * b[k];
     return work;
 }
 
@@ -933,8 +1097,29 @@ int umb_sky_active(const umb_sky *sky)
     return sky->model != UMB_SKY_NONE;
 }
 
-int umb_sky_rgb(const umb_sky *sky, const double dir[3], double time, double footprint,
-                double ln_scale, double nu_obs, double rgb[3])
+/* The (east, north) covariance of a beam at the unit vector d (rad^2; the map's footprint).
+ * East is the direction of growing longitude, north of growing latitude; at the poles, the
+ * limit along longitude atan2(0, 0) = 0, as the map's own lookup. */
+static void beam_east_north(const double d[3], const umb_sky_beam *beam, double *c11,
+                            double *c12, double *c22)
+{
+    const double lon = atan2(d[1], d[0]), lat = atan2(d[2], hypot(d[0], d[1]));
+    const double e[3] = {-sin(lon), cos(lon), 0.0};
+    const double n[3] = {-sin(lat) * cos(lon), -sin(lat) * sin(lon), cos(lat)};
+    const double ue = dot3(beam->u, e), un = dot3(beam->u, n);
+    const double ve = dot3(beam->v, e), vn = dot3(beam->v, n);
+    if (!isfinite(ue + un + ve + vn)) {
+        *c11 = *c12 = *c22 = 0.0;
+        return;
+    }
+    *c11 = ue * ue + ve * ve;
+    *c12 = ue * un + ve * vn;
+    *c22 = un * un + vn * vn;
+}
+
+/* Both public lookups: an isotropic footprint (beam NULL) or a beam. */
+static int sky_rgb(const umb_sky *sky, const double dir[3], double time, double footprint,
+                   const umb_sky_beam *beam, double ln_scale, double nu_obs, double rgb[3])
 {
     rgb[0] = rgb[1] = rgb[2] = 0.0;
     if (sky->model == UMB_SKY_NONE)
@@ -944,19 +1129,48 @@ int umb_sky_rgb(const umb_sky *sky, const double dir[3], double time, double foo
         return 0;
     const double ln_total = ln_scale + sky->ln_exposure;
     if (sky->model == UMB_SKY_MAP) {
-        double v[3];
-        const int work = map_rgb(sky, d, time, footprint, v);
+        double v[3], c11, c12, c22;
+        if (beam) {
+            beam_east_north(d, beam, &c11, &c12, &c22);
+        } else {
+            const double f = isfinite(footprint) && footprint > 0.0 ? footprint : 0.0;
+            c11 = c22 = f * f, c12 = 0.0;
+        }
+        const int work = map_rgb(sky, d, time, c11, c12, c22, v);
         /* Grey bolometric blueshift: integrated radiance scales as nu^4 (docs/sky.md). */
         const double scale = exp(fmin(ln_total + 4.0 * log(nu_obs), LN_CAP));
         for (int k = 0; k < 3; k++)
             rgb[k] = v[k] * scale;
         return work;
     }
+    /* Into the catalogue's frame at t = 0, the beam turned with the direction. */
+    const double turn = -sky->p.drift * time;
     double q[3], xyz[3];
-    rotate_z(d, -sky->p.drift * time, q); /* into the catalogue's frame at t = 0 */
-    const int work = starfield_xyz(sky, q, footprint, ln_total, log(nu_obs), xyz);
+    rotate_z(d, turn, q);
+    kernel K;
+    if (beam) {
+        umb_sky_beam b;
+        rotate_z(beam->u, turn, b.u);
+        rotate_z(beam->v, turn, b.v);
+        K = make_kernel(sky, q, &b);
+    } else {
+        K = make_kernel_iso(sky, footprint);
+    }
+    const int work = starfield_xyz(sky, q, &K, ln_total, log(nu_obs), xyz);
     umb_xyz_to_acescg(xyz, rgb);
     return work;
+}
+
+int umb_sky_rgb(const umb_sky *sky, const double dir[3], double time, double footprint,
+                double ln_scale, double nu_obs, double rgb[3])
+{
+    return sky_rgb(sky, dir, time, footprint, NULL, ln_scale, nu_obs, rgb);
+}
+
+int umb_sky_rgb_beam(const umb_sky *sky, const double dir[3], double time,
+                     const umb_sky_beam *beam, double ln_scale, double nu_obs, double rgb[3])
+{
+    return sky_rgb(sky, dir, time, 0.0, beam, ln_scale, nu_obs, rgb);
 }
 
 typedef struct {
@@ -1000,23 +1214,38 @@ int umb_sky_stars_near(const umb_sky *sky, const double dir[3], double radius, d
     return c.n;
 }
 
-void umb_sky_star_rgb(const umb_sky *sky, const umb_sky_star *star, const double dir[3],
-                      double footprint, double ln_scale, double nu_obs, double rgb[3])
+static void star_rgb(const umb_sky *sky, const umb_sky_star *star, const double dir[3],
+                     double footprint, const umb_sky_beam *beam, double ln_scale, double nu_obs,
+                     double rgb[3])
 {
     rgb[0] = rgb[1] = rgb[2] = 0.0;
     double d[3];
     if (sky->model != UMB_SKY_STARFIELD || !unit3(dir, d) || !(nu_obs > 0.0) ||
         !(star->solid_angle > 0.0))
         return;
-    const kernel K = make_kernel(sky, footprint);
+    const kernel K = beam ? make_kernel(sky, d, beam) : make_kernel_iso(sky, footprint);
     const double d0 = star->dir[0] - d[0], d1 = star->dir[1] - d[1], d2 = star->dir[2] - d[2];
     const double chord2 = d0 * d0 + d1 * d1 + d2 * d2;
-    if (chord2 > K.chord_max * K.chord_max)
+    const double q = kernel_q(&K, star->dir, chord2);
+    if (!kernel_inside(&K, q, chord2))
         return;
     double xyz[3] = {0, 0, 0};
-    add_star_xyz(sky, &K, log(star->temperature), log(star->solid_angle), chord2,
+    add_star_xyz(sky, &K, log(star->temperature), log(star->solid_angle), q,
                  ln_scale + sky->ln_exposure, log(nu_obs), xyz);
     umb_xyz_to_acescg(xyz, rgb);
+}
+
+void umb_sky_star_rgb(const umb_sky *sky, const umb_sky_star *star, const double dir[3],
+                      double footprint, double ln_scale, double nu_obs, double rgb[3])
+{
+    star_rgb(sky, star, dir, footprint, NULL, ln_scale, nu_obs, rgb);
+}
+
+void umb_sky_star_rgb_beam(const umb_sky *sky, const umb_sky_star *star, const double dir[3],
+                           const umb_sky_beam *beam, double ln_scale, double nu_obs,
+                           double rgb[3])
+{
+    star_rgb(sky, star, dir, 0.0, beam, ln_scale, nu_obs, rgb);
 }
 
 void umb_sky_mean_rgb(const umb_sky *sky, double ln_scale, double nu_obs, double rgb[3])
@@ -1051,7 +1280,7 @@ double umb_sky_faint_exposure(const umb_sky *sky, double footprint, double ln_sc
 {
     if (sky->model != UMB_SKY_STARFIELD)
         return 0.0;
-    const kernel K = make_kernel(sky, footprint);
+    const kernel K = make_kernel_iso(sky, footprint);
     return -(ln_scale + log(sky->level[0].flux_lo) + K.ln_norm) / UMB_LN2;
 }
 

@@ -1,10 +1,11 @@
 /*
  * sky.h - what an escaped ray sees: a procedural starfield or a lat-long environment map.
  *
- * Not wired into the renderer yet: the caller traces a ray, and if it escaped, asks
- * umb_sky_rgb() for the radiance along its asymptotic direction (umb_trace_result.dir, the
- * direction on the sky the light came from, in the hole's Cartesian frame with the spin along
- * +z). See docs/sky.md for the models, conventions and physics.
+ * The caller traces a ray, and if it escaped, asks umb_sky_rgb_beam() (or umb_sky_rgb()) for
+ * the radiance along its asymptotic direction (umb_trace_result.dir, the direction on the sky
+ * the light came from, in the hole's Cartesian frame with the spin along +z), drawn over the
+ * ray's beam on the sky (render.c finds it from neighbouring rays, footprint.h). See
+ * docs/sky.md for the models, conventions and physics.
  *
  * Physics in one paragraph. The sky is at infinity: its radiance depends only on the
  * asymptotic direction (lensing, multiple images and the shadow all come from the tracer's
@@ -53,7 +54,8 @@ typedef enum { UMB_SKY_NONE, UMB_SKY_STARFIELD, UMB_SKY_MAP } umb_sky_model;
 #define UMB_SKY_MAG0_FLUX 3.05e-9          /* W m^-2: Y-irradiance (the CIE y-bar weighted
                                               irradiance, no 683 lm/W) of magnitude 0:
                                               E_v = 10^(-14.18/2.5) lx = 2.08e-6 lx, / 683 */
-#define UMB_SKY_KERNEL_CUT 4.0             /* stars are drawn out to this many radii */
+#define UMB_SKY_KERNEL_CUT 4.0             /* stars are drawn out to this many radii (in
+                                              Mahalanobis distance, Q <= CUT^2) */
 #define UMB_SKY_MAX_LEVELS 16
 
 typedef struct {
@@ -62,8 +64,9 @@ typedef struct {
     double density;         /* starfield: stars per steradian brighter than the faint limit,
                                (0, 1e8] */
     double faint_mag;       /* starfield: apparent magnitude of the faint limit */
-    double star_radius;     /* starfield: radians, the smallest Gaussian radius of a star,
-                               [1e-6, 0.1]; stars are drawn over max(star_radius, footprint) */
+    double star_radius;     /* starfield: radians, the Gaussian radius of a star itself,
+                               [1e-6, 0.1]; stars are drawn with covariance star_radius^2
+                               plus the beam's (footprint^2 for an isotropic footprint) */
     double drift;           /* rad per second of scene time about +z (any model; the seed used
                                0.024) */
     const char *map_path;   /* map: a lat-long OpenEXR (copied into the sky at init) */
@@ -148,16 +151,31 @@ void umb_sky_free(umb_sky *sky);
 /* 1 if the sky adds anything (NONE: 0, so escaped rays may stop early). */
 int umb_sky_active(const umb_sky *sky);
 
+/* A ray's beam on the sky (its footprint, anisotropic): a Gaussian whose covariance in the
+ * tangent plane at the ray's direction is S = u u^T + v v^T (u, v tangent vectors, rad;
+ * their components along the direction are ignored). The renderer passes the columns of the
+ * image-to-sky Jacobian (rad per pixel) times sqrt(share / pi), share the sample's part of
+ * the pixel (1/samples): the patch of sky one sample stands for (docs/sky.md). An isotropic
+ * footprint f is u = f e1, v = f e2 for any orthonormal e1, e2 across the direction. */
+typedef struct {
+    double u[3], v[3];
+} umb_sky_beam;
+
 /* ACEScg radiance seen along the asymptotic direction dir (unit, hole frame) at scene time
- * `time`, times exp(ln_scale) and 2^sky exposure, into rgb.
- *   footprint: the angular radius (rad) of the pixel's beam on the sky, sqrt(dOmega / pi)
- *              with dOmega = |(d_right - d) x (d_down - d)| from the asymptotic directions of
- *              the neighbouring pixel centres (docs/sky.md: where neighbours did not escape);
- *              0 = point sampling. Stars are Gaussians of radius max(star_radius, footprint)
- *              with their flux conserved; the map is prefiltered (mip levels) over it.
+ * `time`, drawn over the ray's beam, times exp(ln_scale) and 2^sky exposure, into rgb.
+ *   beam:      the ray's footprint on the sky (above; NULL: none, point sampling). Stars are
+ *              Gaussians of covariance star_radius^2 I + S with their flux conserved (in the
+ *              image: round, one sample wide, with the flux times the magnification); the map
+ *              is filtered over S (mip level from its shorter axis, taps along the longer).
  *   nu_obs:    the frequency factor, at the camera, of photons from infinity along this ray
  *              (> 0; see above).
  * Returns the work done: catalogue cells visited plus map texel fetches (0 for NONE). */
+int umb_sky_rgb_beam(const umb_sky *sky, const double dir[3], double time,
+                     const umb_sky_beam *beam, double ln_scale, double nu_obs, double rgb[3]);
+
+/* The same with an isotropic footprint: the angular radius (rad) of the beam on the sky,
+ * sqrt(dOmega / pi) for a beam of solid angle dOmega; 0 = point sampling. Stars are Gaussians
+ * of radius sqrt(star_radius^2 + footprint^2). */
 int umb_sky_rgb(const umb_sky *sky, const double dir[3], double time, double footprint,
                 double ln_scale, double nu_obs, double rgb[3]);
 
@@ -168,11 +186,18 @@ int umb_sky_stars_near(const umb_sky *sky, const double dir[3], double radius, d
 
 /* The radiance one star adds along dir (same units and arguments as umb_sky_rgb; the star's
  * dir is taken as given, i.e. at the time it was listed for):
- *   rgb = M XYZ[B(nu_obs T)] * solid_angle * K(|dir - star.dir|) * exp(ln_scale) 2^exposure,
- * K the von Mises-Fisher kernel of radius s = max(star_radius, footprint), truncated at
- * chord UMB_SKY_KERNEL_CUT s and normalised on the sphere (integral of K dOmega = 1). */
+ *   rgb = M XYZ[B(nu_obs T)] * solid_angle * K(dir, star.dir) * exp(ln_scale) 2^exposure,
+ * K the Gaussian of covariance C = (star_radius^2 + footprint^2) I in the equal-area
+ * projection around dir (isotropic: the von Mises-Fisher kernel of radius
+ * s = sqrt(star_radius^2 + footprint^2)), truncated at Mahalanobis radius
+ * min(UMB_SKY_KERNEL_CUT, 2 / s_max) and normalised on the sphere (integral of K dOmega = 1). */
 void umb_sky_star_rgb(const umb_sky *sky, const umb_sky_star *star, const double dir[3],
                       double footprint, double ln_scale, double nu_obs, double rgb[3]);
+
+/* The same over a beam (C = star_radius^2 I + the beam's S; NULL: star_radius alone). */
+void umb_sky_star_rgb_beam(const umb_sky *sky, const umb_sky_star *star, const double dir[3],
+                           const umb_sky_beam *beam, double ln_scale, double nu_obs,
+                           double rgb[3]);
 
 /* Starfield: the sky's mean radiance (the expectation over the catalogue, all levels), which
  * is also what umb_sky_rgb tends to for very large footprints. Map: the map's solid-angle
