@@ -106,6 +106,12 @@ static void cap_integral(const umb_sky *sky, const umb_sky_star *star, const dou
         }
 }
 
+/* The radius of a star drawn with an isotropic footprint fp and the default star_radius. */
+static double kernel_radius(double fp)
+{
+    return hypot(UMB_SKY_DEFAULT_STAR_RADIUS, fp);
+}
+
 /* What a star's flux integral must be: its solid angle times the ACEScg of a blackbody at
  * nu T (colour.h, computed here without the sky's tables). */
 static void star_flux_rgb(const umb_sky_star *st, double nu, double rgb[3])
@@ -277,7 +283,7 @@ static void test_brute_force(void)
             double d[3], got[3], want[3] = {0, 0, 0};
             if (i < 2000 && i % 2 == 0) { /* next to a star, often: the kernel matters */
                 const umb_sky_star *s = &all[i % n];
-                const double r = (UMB_SKY_KERNEL_CUT + 0.5) * fmax(fps[f], 3e-4) * urand();
+                const double r = (UMB_SKY_KERNEL_CUT + 0.5) * kernel_radius(fps[f]) * urand();
                 double e1[3], e2[3];
                 tangent_frame(s->dir, e1, e2);
                 const double a = TWO_PI * urand();
@@ -349,7 +355,7 @@ static void test_flux_conservation(void)
     star_flux_rgb(st, 1.0, want);
     const double fps[] = {0.0, 1e-3, 5e-3, 2e-2};
     for (int f = 0; f < 4; f++) {
-        const double sigma = fmax(fps[f], UMB_SKY_DEFAULT_STAR_RADIUS);
+        const double sigma = kernel_radius(fps[f]);
         double got[3];
         cap_integral(&sky, NULL, st->dir, 4.6 * sigma, sigma / 8.0, fps[f], 1.0, got);
         CHECK_NEAR(rel_diff(got, want), 0.0, 2e-4);
@@ -403,19 +409,32 @@ static double pixel_sum(const umb_sky *sky, const umb_sky_star *st, double p, do
 /* No flicker: a star drawn with the footprint of a pixel grid (radius sqrt(pixel / pi))
  * gives nearly the same pixel sum wherever it sits between pixel centres: the first
  * harmonic of the Poisson sum is 2 exp(-2 pi^2 s^2 / p^2) = 0.37 % per axis, so the worst
- * case over both axes is ~1.5 % peak to peak. Point sampling a narrower star twinkles. */
+ * case over both axes is ~1.5 % peak to peak. Point sampling a narrower star (a star
+ * radius of 0.3 p, no footprint) twinkles. */
 static void test_no_flicker(void)
 {
-    umb_sky sky;
+    umb_sky sky, wide;
     if (make_starfield(&sky, 1, 100.0))
         return;
-    const double p = 1e-3; /* pixel spacing, rad; star_radius 3e-4 = 0.3 p */
+    const double p = 1e-3; /* pixel spacing, rad */
+    umb_sky_params wp;
+    umb_sky_params_defaults(&wp);
+    wp.model = UMB_SKY_STARFIELD;
+    wp.seed = 1;
+    wp.density = 100.0;
+    wp.star_radius = 0.3 * p;
+    char err[256];
+    if (umb_sky_init(&wide, &wp, err, sizeof err) != 0) {
+        CHECK(0);
+        umb_sky_free(&sky);
+        return;
+    }
     umb_sky_star st = {.dir = {1, 0, 0}, .temperature = 6000.0, .solid_angle = 1e-12};
     double lo = INFINITY, hi = 0.0, lo0 = INFINITY, hi0 = 0.0;
     for (int o = 0; o < 25; o++) {
         const double ox = (o % 5) * 0.125 * p, oy = (o / 5) * 0.125 * p; /* 0 .. half a pixel */
         const double v = pixel_sum(&sky, &st, p, p / sqrt(UMB_PI), ox, oy);
-        const double v0 = pixel_sum(&sky, &st, p, 0.0, ox, oy);
+        const double v0 = pixel_sum(&wide, &st, p, 0.0, ox, oy);
         lo = fmin(lo, v), hi = fmax(hi, v);
         lo0 = fmin(lo0, v0), hi0 = fmax(hi0, v0);
     }
@@ -425,6 +444,7 @@ static void test_no_flicker(void)
     printf("flicker: pixel-sum spread %.2f %% with the footprint, %.0f %% point-sampled\n",
            100.0 * (hi - lo) / hi, 100.0 * (hi0 - lo0) / hi0);
     umb_sky_free(&sky);
+    umb_sky_free(&wide);
 }
 
 /* Drift: the sky at time t along dir is the sky at 0 along R_z(-drift t) dir, and each star
@@ -494,7 +514,8 @@ static void test_colour_and_blueshift(void)
     const double nus[] = {0.5, 1.0, 1.02, 1.3, 3.0};
     for (int i = 0; i < 5; i++) {
         umb_sky_star st = {.dir = {0.6, 0.0, 0.8}, .temperature = 5000.0, .solid_angle = 1e-13};
-        const double off[3] = {0.6 - 0.8 * 1e-4, 0.0, 0.8 + 0.6 * 1e-4};
+        const double e = 0.5 * UMB_SKY_DEFAULT_STAR_RADIUS; /* inside the kernel */
+        const double off[3] = {0.6 - 0.8 * e, 0.0, 0.8 + 0.6 * e};
         double got[3], ref[3], one[3], want[3];
         umb_sky_star_rgb(&sky, &st, off, 0.0, -2.0, nus[i], got);
         umb_sky_star_rgb(&sky, &st, off, 0.0, -2.0, 1.0, ref);
@@ -518,7 +539,8 @@ static void test_colour_and_blueshift(void)
         return;
     const umb_sky_star *st = &all[pick];
     double got[3], want[3];
-    cap_integral(&sky, NULL, st->dir, 4.6 * 3e-4, 3e-4 / 8.0, 0.0, 1.25, got);
+    const double sigma = kernel_radius(0.0);
+    cap_integral(&sky, NULL, st->dir, 4.6 * sigma, sigma / 8.0, 0.0, 1.25, got);
     star_flux_rgb(st, 1.25, want);
     CHECK_NEAR(rel_diff(got, want), 0.0, 2e-4);
     umb_sky_free(&sky);

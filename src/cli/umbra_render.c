@@ -159,6 +159,9 @@ static int write_stats(const char *path, const umb_scene *sc, const umb_image *i
     fprintf(f, "  \"hits\": {\"sky\": %lld, \"disk\": %lld, \"horizon\": %lld, \"unresolved\": %lld},\n",
             img->hits[0], img->hits[1], img->hits[2], img->hits[3]);
     fprintf(f, "  \"conserved_drift_max\": %.6e,\n", img->drift_max);
+    fprintf(f, "  \"sky_footprint\": {\"fit\": %lld, \"differences\": %lld, \"unlensed\": %lld, "
+               "\"extra_rays\": %lld},\n",
+            img->sky_beams[0], img->sky_beams[1], img->sky_beams[2], img->sky_beam_rays);
     fprintf(f, "  \"exposure\": %.17g,\n", img->exposure);
     const umb_error_estimate *e = &img->error;
     if (e->pixels > 0) {

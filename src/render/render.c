@@ -16,6 +16,7 @@
 #include "physics/geodesic.h"
 #include "physics/kerr_disk.h"
 #include "render/camera.h"
+#include "render/footprint.h"
 #include "render/sky.h"
 #include "render/turbulence.h"
 
@@ -43,6 +44,7 @@ typedef struct {
     umb_kerr_disk kdisk;          /* spin != 0 */
     umb_trace_opts beauty_opts;   /* samples: no escape direction needed (no sky yet) */
     umb_trace_opts centre_opts;   /* pixel-centre ray: escape direction if stmap/order asked */
+    umb_trace_opts beam_opts;     /* finite-difference rays of a sky footprint: no disk */
     double ln_scale;              /* exposure in natural-log units */
     umb_xyz_table xyz_table;      /* spectral-integral constants */
     double *bin_ln_a, *bin_c2;    /* Planck coefficients at the spectral bin centres */
@@ -51,7 +53,8 @@ typedef struct {
     umb_turbulence turb;          /* disk.turbulence: the baked texture */
     int sky_on;
     double time;                  /* scene time, s */
-    double footprint;             /* sky footprint of a beauty sample, rad (see umb_render) */
+    double footprint;             /* unlensed sky footprint of a beauty sample, rad: the
+                                     fallback where the lensed beam is unknown (umb_render) */
     unsigned aovs;
     int thick;                    /* disk.thickness > 0: the soft slab (thickness.md) */
     double thickness;             /* its Gaussian scale height H, M */
@@ -113,16 +116,8 @@ static void shade(const render_ctx *c, const umb_camera_ray *cr, const umb_trace
         rgba[3] = 1.0;
         return;
     }
-    if (res->hit == UMB_HIT_SKY && c->sky_on && res->dir_valid) {
-        /* Light from infinity reaches the camera shifted by its own frequency factor. */
-        const double nu = c->cam.kerr ? cr->kray.nu_obs : c->cam.nu_obs;
-        if (nu > 0.0) {
-            double rgb[3];
-            umb_sky_rgb(&c->sky, res->dir, c->time, c->footprint, c->ln_scale, nu, rgb);
-            rgba[0] = rgb[0], rgba[1] = rgb[1], rgba[2] = rgb[2];
-        }
-        return; /* A stays 0: the sky is background */
-    }
+    /* The sky is background (A stays 0); its radiance is added by the caller once the ray's
+     * beam is known (add_sky: it needs the pixel's other samples). */
     if (res->hit != UMB_HIT_DISK)
         return;
     rgba[3] = 1.0;
@@ -234,17 +229,27 @@ static int slab_segment(void *ctx, const umb_layer_segment *s)
     return L->trans < SLAB_TRANS_MIN;
 }
 
+/* The weight w of the sky behind a traced ray if it escaped (0 if not, or no sky). */
+static double sky_weight(const render_ctx *c, const umb_trace_result *res, double w)
+{
+    return res->hit == UMB_HIT_SKY && c->sky_on && res->dir_valid ? w : 0.0;
+}
+
 /* Traces and shades one camera ray: its beauty (rgba), g and delta for the AOVs, and its
  * spectrum into spec (may be NULL). The thin disk stops at the plane; the soft one is
- * integrated through, and res then describes its photosphere (tau = 1) when there is one. */
+ * integrated through, and res then describes its photosphere (tau = 1) when there is one.
+ * The sky is not in rgba: *sky_w is the weight of the sky's radiance along res->dir (its
+ * transmittance; 0 where the ray did not escape or there is no sky), for the caller to add
+ * over the ray's beam. */
 static void render_ray(const render_ctx *c, const umb_camera_ray *cr, const umb_trace_opts *o,
                        const spec_sink *spec, umb_trace_result *res, double rgba[4], double *g,
-                       double *delta)
+                       double *delta, double *sky_w)
 {
     if (!c->thick) {
         double t_obs;
         trace(c, cr, o, res);
         shade(c, cr, res, rgba, g, delta, &t_obs);
+        *sky_w = sky_weight(c, res, 1.0);
         if (spec && spec->img)
             add_spectrum(c, spec->img, spec->i, spec->npix, t_obs, spec->w);
         return;
@@ -266,12 +271,7 @@ static void render_ray(const render_ctx *c, const umb_camera_ray *cr, const umb_
     for (int k = 0; k < 3; k++)
         rgba[k] = rgb[k];
     rgba[3] = res->hit == UMB_HIT_HORIZON ? 1.0 : 1.0 - L.trans;
-    if (res->hit == UMB_HIT_SKY && c->sky_on && res->dir_valid && L.trans >= SLAB_TRANS_MIN) {
-        double sky[4], gs, ds, ts;
-        shade(c, cr, res, sky, &gs, &ds, &ts);
-        for (int k = 0; k < 3; k++)
-            rgba[k] += L.trans * sky[k];
-    }
+    *sky_w = L.trans >= SLAB_TRANS_MIN ? sky_weight(c, res, L.trans) : 0.0;
     *g = *delta = 0.0;
     if (L.ph) { /* the AOVs describe where the ray's optical depth reaches 1 */
         res->hit = UMB_HIT_DISK;
@@ -291,6 +291,8 @@ typedef struct {
     long long rays, steps, unresolved, hits[4];
     long long saturated;          /* beauty values beyond the float range */
     double drift_max;
+    long long beam_rays;          /* finite-difference rays of sky footprints */
+    long long beams[3];           /* escaped samples' footprints: fit, differences, unlensed */
 } tally;
 
 /* A beauty value as float32. An exposure far from the pixel's own brightness (a 10 K disk
@@ -316,6 +318,78 @@ static void count_ray(tally *t, const umb_trace_result *res)
     t->unresolved += res->hit == UMB_HIT_UNRESOLVED;
     t->hits[res->hit]++;
     t->drift_max = fmax(t->drift_max, res->drift);
+}
+
+/*
+ * The sky over each ray's own lensed beam (footprint.h, docs/sky.md). A beauty sample stands
+ * for 1/N of its pixel; through the lens that patch of image is the sky patch J J^T / (N pi),
+ * J the image-to-sky Jacobian at the sample, which the sky draws stars and filters the map
+ * over. J comes from neighbouring rays:
+ *   - the pixel's own samples, when every one of them escaped and a linear map fits their
+ *     directions (umb_footprint_fit: N >= 3, at most UMB_FOOTPRINT_FIT_MAX per fit; more
+ *     samples are fitted in interleaved groups, each spread over the whole pixel): no extra
+ *     rays;
+ *   - otherwise (N < 3; a pixel on the shadow's or the disk's edge; directions no linear map
+ *     fits, at the photon ring), one-sided differences with two extra rays 1/8 pixel away,
+ *     only for escaped samples. They only need where they go, so they are traced without the
+ *     disk (the lens map is geometry: it goes on smoothly behind the disk's edge) and, for
+ *     spin 0, by the closed form whatever the render's method (exact, and ~5 times cheaper
+ *     than dopri5); the sample itself is re-traced the same way (a third ray) so that the
+ *     differences never mix two tracers' errors;
+ *   - where neither neighbour of an axis escapes (within 1/8 pixel of the shadow), the
+ *     unlensed footprint c->footprint (0 for the distant camera), as before this existed.
+ * Everything is per pixel, so the result is the same for any thread count.
+ */
+typedef struct {
+    const render_ctx *c;
+} beam_trace_ctx;
+
+/* umb_footprint_trace_fn: the direction of the ray through (px, py), disk ignored. */
+static int beam_trace(void *vctx, double px, double py, double dir[3])
+{
+    const render_ctx *c = ((const beam_trace_ctx *)vctx)->c;
+    umb_camera_ray cr;
+    umb_trace_result res;
+    umb_camera_generate(&c->cam, px, py, &cr);
+    trace(c, &cr, &c->beam_opts, &res);
+    if (res.hit != UMB_HIT_SKY || !res.dir_valid)
+        return 0;
+    for (int k = 0; k < 3; k++)
+        dir[k] = res.dir[k];
+    return 1;
+}
+
+/* Adds the sky behind n traced samples of one pixel to acc: sample i at image point x[i],
+ * escaped along d[i] with weight w[i] (0: it did not escape) and frequency factor nu[i] for
+ * light from infinity, each 1/N of the pixel. */
+static void add_sky(const render_ctx *c, int n, const double (*x)[2], const double (*d)[3],
+                    const double *w, const double *nu, int N, double acc[4], tally *t)
+{
+    int escaped = 0;
+    for (int i = 0; i < n; i++)
+        escaped += w[i] > 0.0;
+    if (!escaped)
+        return;
+    double jx[3], jy[3];
+    const int fitted = escaped == n && umb_footprint_fit(n, x, d, jx, jy) == UMB_FOOTPRINT_OK;
+    beam_trace_ctx bt = {c};
+    for (int i = 0; i < n; i++) {
+        if (!(w[i] > 0.0) || !(nu[i] > 0.0))
+            continue;
+        double rgb[3];
+        if (fitted || umb_footprint_diff(beam_trace, &bt, x[i][0], x[i][1], UMB_FOOTPRINT_STEP,
+                                         jx, jy, &t->beam_rays) == 0) {
+            umb_sky_beam beam;
+            umb_footprint_beam(jx, jy, 1.0 / N, &beam);
+            umb_sky_rgb_beam(&c->sky, d[i], c->time, &beam, c->ln_scale, nu[i], rgb);
+            t->beams[fitted ? 0 : 1]++;
+        } else {
+            umb_sky_rgb(&c->sky, d[i], c->time, c->footprint, c->ln_scale, nu[i], rgb);
+            t->beams[2]++;
+        }
+        for (int k = 0; k < 3; k++)
+            acc[k] += w[i] * rgb[k] / N;
+    }
 }
 
 static void set_opts(umb_trace_opts *o, const umb_scene *sc, int need_escape)
@@ -432,8 +506,9 @@ static void estimate_error(const render_ctx *c, umb_image *img)
         double rgba[4], g0, d0, g1, d1;
         umb_camera_generate(&c->cam, i % img->width + 0.5, i / img->width + 0.5, &cr);
         /* re-traced in double: the file's float32 values would hide errors below 1e-7 */
-        render_ray(c, &cr, &c->centre_opts, NULL, &r0, rgba, &g0, &d0);
-        render_ray(c, &cr, &ref, NULL, &r1, rgba, &g1, &d1);
+        double sky_w;
+        render_ray(c, &cr, &c->centre_opts, NULL, &r0, rgba, &g0, &d0, &sky_w);
+        render_ray(c, &cr, &ref, NULL, &r1, rgba, &g1, &d1, &sky_w);
         if (r0.hit != r1.hit) {
             mismatch++;
             for (int ch = 0; ch < UMB_CH_COUNT; ch++)
@@ -448,7 +523,7 @@ static void estimate_error(const render_ctx *c, umb_image *img)
         if (time_ref && r1.hit == UMB_HIT_DISK) {
             umb_trace_result r2;
             double g2, d2;
-            render_ray(c, &cr, &tref, NULL, &r2, rgba, &g2, &d2);
+            render_ray(c, &cr, &tref, NULL, &r2, rgba, &g2, &d2, &sky_w);
             if (r2.hit == UMB_HIT_DISK && r2.time_valid)
                 v1[UMB_CH_TIME] = r2.t_emit;
         }
@@ -603,9 +678,9 @@ int umb_render(const umb_scene *sc, int threads, umb_image *img, umb_progress_fn
         }
     }
     c.time = sc->animation.time;
-    /* The unlensed beam of one sample: the pixel's angular radius over sqrt(samples). Lensing
-     * stretches it near the shadow (a neighbour-ray footprint would follow that); a distant
-     * camera's rays are parallel, so its footprint is left to the samples. */
+    /* The unlensed beam of one sample: the pixel's angular radius over sqrt(samples), 0 for the
+     * distant camera's parallel rays. Only a fallback: each escaped sample is drawn over its
+     * own lensed beam, from neighbouring rays (add_sky). */
     c.footprint = c.cam.distant ? 0.0
                                 : 2.0 * c.cam.half_w / sc->image.width / sqrt(UMB_PI) /
                                       sqrt((double)sc->image.samples);
@@ -620,6 +695,15 @@ int umb_render(const umb_scene *sc, int threads, umb_image *img, umb_progress_fn
     umb_xyz_table_init(&c.xyz_table);
     set_opts(&c.beauty_opts, sc, c.sky_on);
     set_opts(&c.centre_opts, sc, c.sky_on || (c.aovs & (UMB_AOV_STMAP | UMB_AOV_ORDER)) != 0);
+    /* A footprint's extra rays only need where they go: the lens map does not stop at the
+     * disk's edge, so neither do they. */
+    c.beam_opts = c.beauty_opts;
+    c.beam_opts.disk = 0;
+    c.beam_opts.need_escape = 1;
+    if (!c.cam.kerr) {
+        c.beam_opts.method = UMB_INTEGRATOR_ANALYTIC;
+        c.beam_opts.max_steps = 10000; /* special-function calls: an escape needs a few */
+    }
     /* The time along the ray: for the physics.time AOV, and for the turbulence, which is read
      * at each hit's emission time. */
     c.beauty_opts.need_time = c.turbulent;
@@ -646,29 +730,57 @@ int umb_render(const umb_scene *sc, int threads, umb_image *img, umb_progress_fn
                 double acc[4] = {0, 0, 0, 0};
                 umb_camera_ray cr;
                 umb_trace_result res;
-                double rgba[4], g, delta;
+                double rgba[4], g, delta, sky_w;
+                /* The samples' sky, shaded once their beams are known (add_sky): a stack
+                 * buffer of at most UMB_FOOTPRINT_FIT_MAX samples, no allocation. */
+                double sx_[UMB_FOOTPRINT_FIT_MAX][2], sd_[UMB_FOOTPRINT_FIT_MAX][3];
+                double sw_[UMB_FOOTPRINT_FIT_MAX], snu_[UMB_FOOTPRINT_FIT_MAX];
                 if (centre_for_aovs || centre_is_beauty) {
                     const spec_sink sp = {centre_is_beauty ? img : NULL, i, npix, 1.0};
                     umb_camera_generate(&c.cam, x + 0.5, y + 0.5, &cr);
-                    render_ray(&c, &cr, &c.centre_opts, &sp, &res, rgba, &g, &delta);
+                    render_ray(&c, &cr, &c.centre_opts, &sp, &res, rgba, &g, &delta, &sky_w);
                     count_ray(&mine, &res);
                     if (centre_for_aovs)
                         store_aovs(&c, img, i, &cr, &res, g, delta);
-                    if (centre_is_beauty)
+                    if (centre_is_beauty) {
                         for (int k = 0; k < 4; k++)
                             acc[k] = rgba[k];
+                        if (sky_w > 0.0) {
+                            sx_[0][0] = x + 0.5, sx_[0][1] = y + 0.5;
+                            memcpy(sd_[0], res.dir, sizeof sd_[0]);
+                            sw_[0] = sky_w;
+                            snu_[0] = c.cam.kerr ? cr.kray.nu_obs : c.cam.nu_obs;
+                            add_sky(&c, 1, sx_, sd_, sw_, snu_, 1, acc, &mine);
+                        }
+                    }
                 }
                 if (!centre_is_beauty) {
-                    /* Stratified: a rank-1 (Fibonacci) lattice, one point per column stratum. */
-                    for (int s = 0; s < N; s++) {
-                        const double sx = (s + 0.5) / N;
-                        const double sy = fmod((s + 0.5) * 0.6180339887498949, 1.0);
-                        const spec_sink sp = {img, i, npix, 1.0 / N};
-                        umb_camera_generate(&c.cam, x + sx, y + sy, &cr);
-                        render_ray(&c, &cr, &c.beauty_opts, &sp, &res, rgba, &g, &delta);
-                        count_ray(&mine, &res);
-                        for (int k = 0; k < 4; k++)
-                            acc[k] += rgba[k] / N;
+                    /* Stratified: a rank-1 (Fibonacci) lattice, one point per column stratum,
+                     * in groups of samples s = g, g + G, ... that each cover the pixel. */
+                    const int G = (N + UMB_FOOTPRINT_FIT_MAX - 1) / UMB_FOOTPRINT_FIT_MAX;
+                    for (int gr = 0; gr < G; gr++) {
+                        int n = 0, any_sky = 0;
+                        for (int s = gr; s < N; s += G) {
+                            const double sx = (s + 0.5) / N;
+                            const double sy = fmod((s + 0.5) * 0.6180339887498949, 1.0);
+                            const spec_sink sp = {img, i, npix, 1.0 / N};
+                            umb_camera_generate(&c.cam, x + sx, y + sy, &cr);
+                            render_ray(&c, &cr, &c.beauty_opts, &sp, &res, rgba, &g, &delta,
+                                       &sky_w);
+                            count_ray(&mine, &res);
+                            for (int k = 0; k < 4; k++)
+                                acc[k] += rgba[k] / N;
+                            if (!c.sky_on)
+                                continue;
+                            sx_[n][0] = x + sx, sx_[n][1] = y + sy;
+                            memcpy(sd_[n], res.dir, sizeof sd_[n]);
+                            sw_[n] = sky_w;
+                            snu_[n] = c.cam.kerr ? cr.kray.nu_obs : c.cam.nu_obs;
+                            any_sky |= sky_w > 0.0;
+                            n++;
+                        }
+                        if (any_sky)
+                            add_sky(&c, n, sx_, sd_, sw_, snu_, N, acc, &mine);
                     }
                 }
                 for (int k = 0; k < 4; k++)
@@ -689,6 +801,9 @@ int umb_render(const umb_scene *sc, int threads, umb_image *img, umb_progress_fn
             for (int k = 0; k < 4; k++)
                 total.hits[k] += mine.hits[k];
             total.drift_max = fmax(total.drift_max, mine.drift_max);
+            total.beam_rays += mine.beam_rays;
+            for (int k = 0; k < 3; k++)
+                total.beams[k] += mine.beams[k];
         }
     }
     img->seconds = omp_get_wtime() - t0;
@@ -699,6 +814,9 @@ int umb_render(const umb_scene *sc, int threads, umb_image *img, umb_progress_fn
     for (int k = 0; k < 4; k++)
         img->hits[k] = total.hits[k];
     img->drift_max = total.drift_max;
+    img->sky_beam_rays = total.beam_rays;
+    for (int k = 0; k < 3; k++)
+        img->sky_beams[k] = total.beams[k];
     if (c.aovs)
         estimate_error(&c, img);
     free(c.bin_ln_a);

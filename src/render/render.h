@@ -46,6 +46,11 @@ typedef struct {
     long long saturated;          /* beauty values clamped at the float32 range (see render.c) */
     long long hits[4];            /* all traced rays by how they ended (umb_hit) */
     double drift_max;             /* largest |conserved-quantity error| of any ray */
+    long long sky_beam_rays;      /* extra rays traced for sky footprints (finite differences;
+                                     not in rays, steps or hits) */
+    long long sky_beams[3];       /* escaped beauty rays whose footprint came from a fit of
+                                     their pixel's samples, from differences, and unlensed
+                                     (the fallback at the shadow's edge) */
     double seconds;               /* wall time of the loop */
     int threads;
     umb_error_estimate error;     /* filled when AOVs are written */

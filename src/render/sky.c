@@ -371,13 +371,17 @@ static int visit_level(const umb_sky *sky, int k, const query *Q, star_fn fn, vo
  * twinkles (s = p/4: 58 % per axis).
  *
  * Cost bound: the catalogue is searched over the cap of the ellipse's longer axis, so a long
- * thin kernel (the beam near the photon ring, squeezed radially on the image: hugely
- * stretched radially on the sky) visits sigma_max / sigma_min times the cells its area
- * holds. The shorter axis is therefore kept >= sigma_max / KERNEL_MAX_RATIO (flux is still
- * conserved: the kernel stays normalised; such stars are drawn as short arcs, only within a
- * few pixels of the photon ring, docs/sky.md).
+ * thin kernel visits sigma_max / sigma_min times the stars its area holds: with the levels
+ * that hold >= LOD_N1 stars in the kernel replaced by their mean, up to ~33 sigma_max /
+ * sigma_min of them. Thin kernels are common (near the Einstein rings the beam is a short
+ * line on the sky) and cheap while the cap is small; only where the cap would hold more than
+ * KERNEL_WORK_MAX stars (a beam wide on the sky as well: within a few pixels of the photon
+ * ring, squeezed radially on the image) is the shorter axis widened to sigma_max /
+ * KERNEL_MAX_RATIO. Flux is still conserved (the kernel stays normalised); such stars are
+ * drawn as short arcs (docs/sky.md).
  * ------------------------------------------------------------------------------------------ */
 #define KERNEL_MAX_RATIO 8.0
+#define KERNEL_WORK_MAX 256.0
 
 typedef struct {
     int iso;                /* C = s^2 I: Q = kappa c^2, the von Mises-Fisher form */
@@ -417,6 +421,17 @@ static void kernel_finish(kernel *K, double l1, double l2)
     const double mass = -expm1(-0.5 * K->m2);
     K->ln_norm = -log(TWO_PI * sd * mass);
     K->area = UMB_PI * K->m2 * sd;
+}
+
+/* Stars a lookup examines: those in the cap (solid angle `cap`) of the levels that are not
+ * replaced by their mean for a kernel of solid angle `area`. */
+static double kernel_work(const umb_sky *sky, double area, double cap)
+{
+    double n = 0.0;
+    for (int k = 0; k < sky->nlevels; k++)
+        if (sky->level[k].density * area < LOD_N1)
+            n += sky->level[k].density * cap;
+    return n;
 }
 
 /* Isotropic: radius sqrt(star_radius^2 + footprint^2) (a footprint that is not a finite
@@ -460,10 +475,19 @@ static kernel make_kernel(const umb_sky *sky, const double d[3], const umb_sky_b
     const double c = cos(ang), s = sin(ang);
     if (l1 > UMB_PI * UMB_PI)
         l1 = UMB_PI * UMB_PI;
-    if (!(l2 >= l1 / (KERNEL_MAX_RATIO * KERNEL_MAX_RATIO)))
-        l2 = l1 / (KERNEL_MAX_RATIO * KERNEL_MAX_RATIO);
+    if (!(l2 > 0.0))
+        l2 = 0.0;
     if (l2 > l1)
         l2 = l1;
+    const double lmin = l1 / (KERNEL_MAX_RATIO * KERNEL_MAX_RATIO);
+    if (l2 < lmin) {
+        const double smax = sqrt(l1), m = fmin(UMB_SKY_KERNEL_CUT, 2.0 / smax);
+        const double chord = fmin(m * smax, 2.0);
+        if (!(l2 > 0.0) ||
+            kernel_work(sky, UMB_PI * m * m * sqrt(l1 * l2), UMB_PI * chord * chord) >
+                KERNEL_WORK_MAX)
+            l2 = lmin;
+    }
     kernel K;
     memset(&K, 0, sizeof K);
     for (int k = 0; k < 3; k++)

@@ -46,7 +46,9 @@ typedef enum { UMB_SKY_NONE, UMB_SKY_STARFIELD, UMB_SKY_MAP } umb_sky_model;
                                               the naked-eye sky (the Yale Bright Star Catalogue
                                               lists ~9100 stars to V = 6.5: 724 sr^-1) */
 #define UMB_SKY_DEFAULT_FAINT_MAG 6.5      /* apparent magnitude of the faint limit */
-#define UMB_SKY_DEFAULT_STAR_RADIUS 3e-4   /* rad, the smallest drawn star (a PSF, not a disc) */
+#define UMB_SKY_DEFAULT_STAR_RADIUS 1e-5   /* rad, a star's own Gaussian radius on the sky (2
+                                              arcsec, a seeing disc: below the beam of a pixel
+                                              even magnified near the hole; docs/sky.md) */
 
 /* Catalogue constants. */
 #define UMB_SKY_T_MIN 3000.0               /* K: star temperatures are log-uniform in   */
