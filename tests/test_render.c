@@ -12,6 +12,7 @@
 #include "physics/colour.h"
 #include "physics/constants.h"
 #include "physics/disk.h"
+#include "physics/geodesic.h"
 #include "physics/schwarzschild.h"
 #include "render/render.h"
 #include "scene/scene.h"
@@ -368,6 +369,13 @@ static void test_sky(void)
     }
     CHECK(ib.steps > ia.steps);
     CHECK(ia.rays == ib.rays);
+    /* none: no footprint either; the starfield: one per escaped ray (samples 1: the pixel
+     * centre is the beauty), by differences (3 to 5 extra rays each) or unlensed */
+    CHECK(ia.sky_beam_rays == 0 && ia.sky_beams[0] + ia.sky_beams[1] + ia.sky_beams[2] == 0);
+    CHECK(ib.sky_beams[0] == 0);
+    CHECK(ib.sky_beams[1] + ib.sky_beams[2] == ib.hits[UMB_HIT_SKY]);
+    CHECK(ib.sky_beams[2] < ib.sky_beams[1] / 20);
+    CHECK(ib.sky_beam_rays >= 3 * ib.sky_beams[1] && ib.sky_beam_rays <= 5 * ib.hits[UMB_HIT_SKY]);
     int lit = 0, dark_sky = 1;
     for (int i = 0; i < 64 * 36; i++) {
         if (ia.rgba[3][i] == 0.0f && ia.rgba[1][i] != 0.0f)
@@ -444,9 +452,23 @@ static void test_turbulence_beauty_only(void)
     umb_scene_free(&s2);
 }
 
+static void thread_determinism(const char *const *sets);
+
 static void test_thread_determinism(void)
 {
-    /* Same scene, same bits, whatever the thread count (sky and turbulence included). */
+    /* Same scene, same bits, whatever the thread count (sky and turbulence included); the
+     * sky's footprints from the pixel's samples (3), from differences (1, 2), and from two
+     * interleaved groups of samples (70 > UMB_FOOTPRINT_FIT_MAX on a smaller image). */
+    const char *const samples[][2] = {{"image.samples=3", "image.width=40"},
+                                      {"image.samples=1", "image.width=40"},
+                                      {"image.samples=2", "image.width=40"},
+                                      {"image.samples=70", "image.width=12"}};
+    for (int q = 0; q < 4; q++)
+        thread_determinism(samples[q]);
+}
+
+static void thread_determinism(const char *const *sets)
+{
     const char *yaml = "camera: {model: pinhole, distance: 40, fov: 60, inclination: 80}\n"
                        "image: {width: 40, height: 24, samples: 3}\n"
                        "disk: {turbulence: true}\n"
@@ -454,7 +476,7 @@ static void test_thread_determinism(void)
                        "animation: {time: 2}\noutput: {spectral: {bins: 4}}\n";
     char err[512];
     umb_scene sc;
-    if (umb_scene_load_string(yaml, "t", NULL, 0, &sc, err, sizeof err) != 0) {
+    if (umb_scene_load_string(yaml, "t", sets, 2, &sc, err, sizeof err) != 0) {
         fprintf(stderr, "%s\n", err);
         CHECK(0);
         return;
@@ -462,7 +484,10 @@ static void test_thread_determinism(void)
     umb_image a, b;
     CHECK(umb_render(&sc, 1, &a, NULL, NULL, err, sizeof err) == 0);
     CHECK(umb_render(&sc, 2, &b, NULL, NULL, err, sizeof err) == 0);
-    const size_t n = 40 * 24;
+    CHECK(a.sky_beams[0] + a.sky_beams[1] > 0);
+    CHECK(a.sky_beams[0] == b.sky_beams[0] && a.sky_beams[1] == b.sky_beams[1] &&
+          a.sky_beam_rays == b.sky_beam_rays);
+    const size_t n = (size_t)a.width * a.height;
     int same = 1;
     for (int k = 0; k < 4; k++)
         same &= memcmp(a.rgba[k], b.rgba[k], n * sizeof(float)) == 0;

@@ -640,6 +640,210 @@ static void test_starfield_errors(void)
     CHECK(umb_sky_init(&sky, &p, err, sizeof err) != 0 && strstr(err, "sky.drift"));
 }
 
+
+/* ---- beams (anisotropic footprints) ---- */
+
+/* The beam of semi-axes a along cos(t) e1 + sin(t) e2 and b across it, at the unit s. */
+static void make_beam(const double s[3], double a, double b, double t, umb_sky_beam *beam)
+{
+    double e1[3], e2[3];
+    tangent_frame(s, e1, e2);
+    for (int k = 0; k < 3; k++) {
+        beam->u[k] = a * (cos(t) * e1[k] + sin(t) * e2[k]);
+        beam->v[k] = b * (-sin(t) * e1[k] + cos(t) * e2[k]);
+    }
+}
+
+/* u at the unit s carried to the unit d along the great circle (parallel transport: the
+ * rotation about s x d that takes s to d; Rodrigues' formula). */
+static void transport(const double s[3], const double d[3], const double u[3], double out[3])
+{
+    double n[3] = {s[1] * d[2] - s[2] * d[1], s[2] * d[0] - s[0] * d[2],
+                   s[0] * d[1] - s[1] * d[0]};
+    const double sn = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    const double cs = s[0] * d[0] + s[1] * d[1] + s[2] * d[2];
+    if (!(sn > 0.0)) {
+        memcpy(out, u, 3 * sizeof(double));
+        return;
+    }
+    for (int k = 0; k < 3; k++)
+        n[k] /= sn;
+    const double nu = n[0] * u[0] + n[1] * u[1] + n[2] * u[2];
+    const double nxu[3] = {n[1] * u[2] - n[2] * u[1], n[2] * u[0] - n[0] * u[2],
+                           n[0] * u[1] - n[1] * u[0]};
+    for (int k = 0; k < 3; k++)
+        out[k] = cs * u[k] + sn * nxu[k] + (1.0 - cs) * nu * n[k];
+}
+
+/* Integral of one star over a beam, on the gnomonic plane around the star with a grid
+ * aligned with the beam's axes (steps of an eighth of each axis, to 4.6 of them; the kernel
+ * is cut at 4): the flux the image of the star holds where the rays' beams are one beam,
+ * carried along the sky (parallel transport from the star to each lookup). */
+static void beam_integral(const umb_sky *sky, const umb_sky_star *st, const umb_sky_beam *beam,
+                          double a, double b, double t, double out[3])
+{
+    double e1[3], e2[3];
+    tangent_frame(st->dir, e1, e2);
+    double ea[3], eb[3];
+    for (int k = 0; k < 3; k++) {
+        ea[k] = cos(t) * e1[k] + sin(t) * e2[k];
+        eb[k] = -sin(t) * e1[k] + cos(t) * e2[k];
+    }
+    const double sa = hypot(a, UMB_SKY_DEFAULT_STAR_RADIUS), sb = hypot(b, UMB_SKY_DEFAULT_STAR_RADIUS);
+    const double La = tan(fmin(4.6 * sa, 1.4)), Lb = tan(fmin(4.6 * sb, 1.4));
+    const int na = (int)ceil(La / (sa / 8.0)), nb = (int)ceil(Lb / (sb / 8.0));
+    const double ha = La / na, hb = Lb / nb;
+    out[0] = out[1] = out[2] = 0.0;
+    for (int i = -na; i < na; i++)
+        for (int j = -nb; j < nb; j++) {
+            const double x = (i + 0.5) * ha, y = (j + 0.5) * hb, r2 = x * x + y * y;
+            double d[3], rgb[3];
+            const double nrm = sqrt(1.0 + r2);
+            for (int k = 0; k < 3; k++)
+                d[k] = (st->dir[k] + x * ea[k] + y * eb[k]) / nrm;
+            umb_sky_beam at;
+            transport(st->dir, d, beam->u, at.u);
+            transport(st->dir, d, beam->v, at.v);
+            umb_sky_star_rgb_beam(sky, st, d, &at, 0.0, 1.0, rgb);
+            const double w = ha * hb / (nrm * nrm * nrm);
+            for (int k = 0; k < 3; k++)
+                out[k] += rgb[k] * w;
+        }
+}
+
+/* A star's flux is kept by every beam: round or long, thin or wide, any orientation. The
+ * beam is the lookup's (as the renderer gives it); carried along the sky from one beam at
+ * the star, the kernel is that beam's Gaussian in the star's equal-area projection, so the
+ * integral is exact up to the quadrature (2e-4). Also: a round beam is the isotropic
+ * footprint. */
+static void test_beam_flux(void)
+{
+    /* a sparse sky (half a star per sr) with a star alone within 1 rad (the widest kernel
+     * reaches 0.92 rad) */
+    umb_sky sky;
+    umb_sky_star all[1000];
+    const double any[3] = {0, 0, 1};
+    int n = 0, pick = -1;
+    for (unsigned seed = 1; seed < 20 && pick < 0; seed++) {
+        if (seed > 1)
+            umb_sky_free(&sky);
+        if (make_starfield(&sky, seed, 0.5))
+            return;
+        n = umb_sky_stars_near(&sky, any, UMB_PI, 0.0, all, 1000);
+        pick = isolated(all, n, 1.0);
+    }
+    CHECK(pick >= 0);
+    if (pick < 0) {
+        umb_sky_free(&sky);
+        return;
+    }
+    const umb_sky_star *st = &all[pick];
+    double want[3];
+    star_flux_rgb(st, 1.0, want);
+    const double axes[][2] = {{1e-3, 1e-3}, {3e-3, 1e-4}, {1e-2, 3e-4}, {2e-3, 2e-5},
+                              {5e-2, 1e-2}, {0.2, 0.02}};
+    double worst = 0.0;
+    for (int i = 0; i < 6; i++)
+        for (int o = 0; o < 2; o++) {
+            const double t = 0.4 + 1.1 * o;
+            umb_sky_beam beam;
+            make_beam(st->dir, axes[i][0], axes[i][1], t, &beam);
+            double got[3];
+            beam_integral(&sky, st, &beam, axes[i][0], axes[i][1], t, got);
+            const double tol = 2e-4;
+            CHECK_NEAR(rel_diff(got, want), 0.0, tol);
+            worst = fmax(worst, rel_diff(got, want) / tol);
+        }
+    printf("beam flux: within %.2f of the tolerance for axis ratios 1..100, 2e-5..0.2 rad\n",
+           worst);
+    /* round beam = isotropic footprint (another code path for Q: c^2 / s^2) */
+    double worst_iso = 0.0;
+    for (int i = 0; i < 200; i++) {
+        double d[3], e1[3], e2[3], a[3], b[3];
+        const umb_sky_star *s = &all[i % n];
+        tangent_frame(s->dir, e1, e2);
+        const double r = 4.0 * 2e-3 * urand(), ang = TWO_PI * urand();
+        for (int k = 0; k < 3; k++)
+            d[k] = s->dir[k] + r * (cos(ang) * e1[k] + sin(ang) * e2[k]);
+        umb_sky_beam beam;
+        const double nd = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        for (int k = 0; k < 3; k++)
+            d[k] /= nd;
+        make_beam(d, 2e-3, 2e-3, 0.7, &beam);
+        umb_sky_rgb(&sky, d, 0.0, 2e-3, 0.0, 1.0, a);
+        umb_sky_rgb_beam(&sky, d, 0.0, &beam, 0.0, 1.0, b);
+        if (a[1] > 0.0)
+            worst_iso = fmax(worst_iso, rel_diff(a, b));
+    }
+    CHECK_NEAR(worst_iso, 0.0, 1e-9);
+    umb_sky_free(&sky);
+}
+
+/* umb_sky_rgb_beam visits every cell that matters for long thin beams too (the search is the
+ * cap of the longer axis): it equals the sum of every star's kernel over the same beam
+ * (below the blending threshold: beams up to 1e-2 rad). */
+static void test_beam_brute_force(void)
+{
+    umb_sky sky;
+    if (make_starfield(&sky, 3, 40.0))
+        return;
+    umb_sky_star all[1000];
+    const double any[3] = {0, 0, 1};
+    const int n = umb_sky_stars_near(&sky, any, UMB_PI, 0.0, all, 1000);
+    CHECK(n > 200 && n < 1000);
+    double worst = 0.0;
+    int lit = 0;
+    for (int i = 0; i < 3000; i++) {
+        double d[3], e1[3], e2[3], got[3], want[3] = {0, 0, 0};
+        const double a = pow(10.0, -3.5 + 1.5 * urand()), b = a * pow(10.0, -2.0 * urand());
+        if (i % 2 == 0) { /* next to a star, along or across the beam */
+            const umb_sky_star *s = &all[i % n];
+            tangent_frame(s->dir, e1, e2);
+            const double r = 4.5 * a * urand(), ang = TWO_PI * urand();
+            for (int k = 0; k < 3; k++)
+                d[k] = s->dir[k] + r * (cos(ang) * e1[k] + sin(ang) * e2[k]);
+        } else {
+            random_dir(d);
+        }
+        const double nd = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        for (int k = 0; k < 3; k++)
+            d[k] /= nd;
+        umb_sky_beam beam;
+        make_beam(d, a, b, TWO_PI * urand(), &beam);
+        umb_sky_rgb_beam(&sky, d, 0.0, &beam, 0.0, 1.0, got);
+        for (int s = 0; s < n; s++) {
+            double one[3];
+            umb_sky_star_rgb_beam(&sky, &all[s], d, &beam, 0.0, 1.0, one);
+            for (int k = 0; k < 3; k++)
+                want[k] += one[k];
+        }
+        lit += want[1] > 0.0;
+        worst = fmax(worst, rel_diff(got, want));
+    }
+    printf("beam brute force: %d of 3000 lookups lit, worst %.1e\n", lit, worst);
+    CHECK(lit > 300);
+    CHECK_NEAR(worst, 0.0, 1e-10);
+    /* A beam long and wide on the sky (the photon ring) over a dense catalogue: the work stays
+     * bounded (the shorter axis is widened there) and the flux is still kept. */
+    umb_sky dense;
+    if (make_starfield(&dense, 4, 1e5))
+        return;
+    int most = 0;
+    for (int i = 0; i < 200; i++) {
+        double d[3], rgb[3];
+        random_dir(d);
+        umb_sky_beam beam;
+        make_beam(d, pow(10.0, -2.5 + 2.0 * urand()), 1e-5, TWO_PI * urand(), &beam);
+        const int w = umb_sky_rgb_beam(&dense, d, 0.0, &beam, 0.0, 1.0, rgb);
+        most = w > most ? w : most;
+    }
+    printf("beam work: most cells in one lookup (1e5 stars/sr, 3e-3..0.3 rad x 1e-5): %d\n",
+           most);
+    CHECK(most < 600);
+    umb_sky_free(&dense);
+    umb_sky_free(&sky);
+}
+
 /* ---- map ---- */
 
 /* Writes a w x h EXR with the given channels; values[c] is w*h floats. */
@@ -842,6 +1046,61 @@ static void test_map_filtering(void)
 }
 
 /* Colour of a Rec.709 map: converted to AP1 through XYZ, no adaptation; AP1 is untouched. */
+
+/* The map over a beam: the mip level from the shorter axis, taps along the longer. Stripes
+ * across longitude (period 8 texels): a beam 8 texels long east-west and half a texel wide
+ * averages them out; the same beam turned north-south keeps them (they do not change along
+ * it); a round beam of 8 texels averages them too, by its level. */
+static void test_map_beam(void)
+{
+    enum { W = 256, H = 128 };
+    static float data[3][W * H];
+    for (int j = 0; j < H; j++)
+        for (int i = 0; i < W; i++)
+            for (int c = 0; c < 3; c++)
+                data[c][j * W + i] = (float)(1.0 + 0.5 * cos(TWO_PI * (i + 0.5) / 8.0));
+    char path[600];
+    snprintf(path, sizeof path, "%s/stripes.exr", testdir);
+    const char *names[3] = {"R", "G", "B"};
+    float *vals[3] = {data[0], data[1], data[2]};
+    if (write_map(path, W, H, names, 3, vals, NULL))
+        return;
+    umb_sky sky;
+    if (open_map(&sky, path, 0.0, 0.0))
+        return;
+    const double tx = UMB_PI / H; /* a texel, rad */
+    double worst_across = 0.0, worst_along = 0.0, worst_round = 0.0;
+    for (int k = 0; k < 40; k++) {
+        /* near the equator, at texel centres and between */
+        const double s = (k * 3.3 + 0.5) / W, v = 0.5 + 0.1 * (k % 5 - 2) / 5.0;
+        double d[3];
+        map_dir(s, v, d);
+        const double lon = atan2(d[1], d[0]), lat = asin(d[2]);
+        const double east[3] = {-sin(lon), cos(lon), 0.0};
+        const double north[3] = {-sin(lat) * cos(lon), -sin(lat) * sin(lon), cos(lat)};
+        const double len = 8.0 * tx * cos(lat), wid = 0.5 * tx * cos(lat);
+        umb_sky_beam ew, ns;
+        for (int c = 0; c < 3; c++) {
+            ew.u[c] = len * east[c], ew.v[c] = wid * north[c];
+            ns.u[c] = 8.0 * tx * north[c], ns.v[c] = wid * east[c];
+        }
+        double point[3], a[3], b[3], r[3];
+        umb_sky_rgb(&sky, d, 0.0, 0.0, 0.0, 1.0, point);
+        umb_sky_rgb_beam(&sky, d, 0.0, &ew, 0.0, 1.0, a);
+        umb_sky_rgb_beam(&sky, d, 0.0, &ns, 0.0, 1.0, b);
+        umb_sky_rgb(&sky, d, 0.0, 8.0 * tx, 0.0, 1.0, r);
+        worst_across = fmax(worst_across, fabs(a[1] - 1.0));
+        worst_along = fmax(worst_along, fabs(b[1] - point[1]));
+        worst_round = fmax(worst_round, fabs(r[1] - 1.0));
+    }
+    CHECK_NEAR(worst_across, 0.0, 0.02);
+    CHECK_NEAR(worst_along, 0.0, 0.02);
+    CHECK_NEAR(worst_round, 0.0, 0.05);
+    printf("map over a beam (stripes of amplitude 0.5): across %.1e, along %.1e, round %.1e\n",
+           worst_across, worst_along, worst_round);
+    umb_sky_free(&sky);
+}
+
 static void test_map_colour(void)
 {
     enum { W = 4, H = 2 };
@@ -1059,6 +1318,8 @@ int main(void)
     test_brute_force();
     test_flux_conservation();
     test_no_flicker();
+    test_beam_flux();
+    test_beam_brute_force();
     test_drift();
     test_colour_and_blueshift();
     test_lod();
@@ -1066,6 +1327,7 @@ int main(void)
     test_starfield_errors();
     test_map_lookup();
     test_map_filtering();
+    test_map_beam();
     test_map_colour();
     test_map_errors();
     test_stmap_relation();

@@ -151,3 +151,57 @@ void umb_footprint_beam(const double jx[3], const double jy[3], double share,
         beam->v[i] = k * jy[i];
     }
 }
+
+/* |c_k| for the renderer's N samples at x_s = (s + 1/2)/N, y_s = frac((s + 1/2) phi):
+ * c_k = (1/N) sum_s e^(2 pi i k.o_s) = (1/N) sum_s e^(2 pi i (s + 1/2) theta) with
+ * theta = k_x / N + k_y phi (integer k_y drops the frac), a geometric series:
+ * |c_k| = |sin(pi N theta)| / (N |sin(pi theta)|). N = 1 is the pixel centre: |c_k| = 1. */
+static double harmonic(int N, int kx, int ky)
+{
+    if (N == 1)
+        return 1.0;
+    double th = (double)kx / N + ky * UMB_FOOTPRINT_PHI;
+    th -= floor(th);
+    const double den = N * fabs(sin(UMB_PI * th));
+    return den > 1e-12 ? fabs(sin(UMB_PI * N * th)) / den : 1.0;
+}
+
+/* The ripple bound of a round Gaussian of variance v (pixels^2) sampled by the pattern. */
+static double ripple(int N, double v)
+{
+    /* terms beyond |k| = K are below e^-40 each */
+    const int K = (int)ceil(sqrt(40.0 / (2.0 * UMB_PI * UMB_PI * v)));
+    double a = 0.0;
+    for (int kx = -K; kx <= K; kx++)
+        for (int ky = 0; ky <= K; ky++) {
+            if (ky == 0 && kx <= 0)
+                continue; /* k and -k: the same modulus, counted twice below */
+            const double k2 = (double)kx * kx + (double)ky * ky;
+            if (k2 > (double)K * K)
+                continue;
+            a += 2.0 * harmonic(N, kx, ky) * exp(-2.0 * UMB_PI * UMB_PI * v * k2);
+        }
+    return a;
+}
+
+double umb_footprint_share(int N)
+{
+    if (N < 1)
+        N = 1;
+    /* Poisson summation: a Gaussian of variance v per axis (pixels), drawn at every sample
+     * of every pixel, sums to 1 + sum_{k != 0} c_k exp(-2 pi^2 v |k|^2) e^(-2 pi i k.x0)
+     * over its position x0 (per unit of image area), so the flux seen varies by at most
+     * A(v) = sum |c_k| exp(-2 pi^2 v |k|^2). v = share / pi; share = 1 gives A <= 0.8 % for
+     * any pattern, so the bisection is between 1/N and 1. */
+    double lo = 1.0 / N, hi = 1.0;
+    if (ripple(N, lo / UMB_PI) <= UMB_FOOTPRINT_RIPPLE)
+        return lo;
+    for (int i = 0; i < 40; i++) {
+        const double mid = 0.5 * (lo + hi);
+        if (ripple(N, mid / UMB_PI) <= UMB_FOOTPRINT_RIPPLE)
+            hi = mid;
+        else
+            lo = mid;
+    }
+    return hi;
+}

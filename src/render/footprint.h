@@ -57,6 +57,18 @@ typedef int (*umb_footprint_trace_fn)(void *ctx, double px, double py, double di
 int umb_footprint_diff(umb_footprint_trace_fn trace, void *ctx, double px, double py, double h,
                        double jx[3], double jy[3], long long *rays);
 
+/* The renderer's samples: sample s of N at (s + 1/2)/N, frac((s + 1/2) PHI) in the pixel (a
+ * rank-1 Kronecker lattice; render.c). */
+#define UMB_FOOTPRINT_PHI 0.6180339887498949
+#define UMB_FOOTPRINT_RIPPLE 0.01     /* the flicker bound umb_footprint_share keeps */
+
+/* The part of a pixel a sample's beam stands for, with N samples per pixel: 1/N, raised
+ * where the pattern would let a point star drawn that small flicker by more than
+ * UMB_FOOTPRINT_RIPPLE as it moves across pixels (the Kronecker points tile the image
+ * unevenly for some N: their low harmonics; see footprint.c). At most 1 (one pixel). Costs
+ * up to ~10 ms for N = 4096: call once per render. */
+double umb_footprint_share(int N);
+
 /* The beam of a sample that stands for `share` of a pixel: u = jx sqrt(share / pi),
  * v = jy sqrt(share / pi). */
 void umb_footprint_beam(const double jx[3], const double jy[3], double share,

@@ -53,6 +53,7 @@ typedef struct {
     umb_turbulence turb;          /* disk.turbulence: the baked texture */
     int sky_on;
     double time;                  /* scene time, s */
+    double beam_share;            /* the part of a pixel a beauty sample's beam stands for */
     double footprint;             /* unlensed sky footprint of a beauty sample, rad: the
                                      fallback where the lensed beam is unknown (umb_render) */
     unsigned aovs;
@@ -322,9 +323,10 @@ static void count_ray(tally *t, const umb_trace_result *res)
 
 /*
  * The sky over each ray's own lensed beam (footprint.h, docs/sky.md). A beauty sample stands
- * for 1/N of its pixel; through the lens that patch of image is the sky patch J J^T / (N pi),
- * J the image-to-sky Jacobian at the sample, which the sky draws stars and filters the map
- * over. J comes from neighbouring rays:
+ * for a share of its pixel (1/N where the sample pattern allows it without flicker,
+ * umb_footprint_share); through the lens that patch of image is the sky patch
+ * J J^T share / pi, J the image-to-sky Jacobian at the sample, which the sky draws stars and
+ * filters the map over. J comes from neighbouring rays:
  *   - the pixel's own samples, when every one of them escaped and a linear map fits their
  *     directions (umb_footprint_fit: N >= 3, at most UMB_FOOTPRINT_FIT_MAX per fit; more
  *     samples are fitted in interleaved groups, each spread over the whole pixel): no extra
@@ -361,7 +363,9 @@ static int beam_trace(void *vctx, double px, double py, double dir[3])
 
 /* Adds the sky behind n traced samples of one pixel to acc: sample i at image point x[i],
  * escaped along d[i] with weight w[i] (0: it did not escape) and frequency factor nu[i] for
- * light from infinity, each 1/N of the pixel. */
+ * light from infinity, each 1/N of the pixel's value; each drawn over the beam of
+ * c->beam_share of a pixel (1/N, or more where the sample pattern needs it against flicker:
+ * umb_footprint_share). */
 static void add_sky(const render_ctx *c, int n, const double (*x)[2], const double (*d)[3],
                     const double *w, const double *nu, int N, double acc[4], tally *t)
 {
@@ -380,7 +384,7 @@ static void add_sky(const render_ctx *c, int n, const double (*x)[2], const doub
         if (fitted || umb_footprint_diff(beam_trace, &bt, x[i][0], x[i][1], UMB_FOOTPRINT_STEP,
                                          jx, jy, &t->beam_rays) == 0) {
             umb_sky_beam beam;
-            umb_footprint_beam(jx, jy, 1.0 / N, &beam);
+            umb_footprint_beam(jx, jy, c->beam_share, &beam);
             umb_sky_rgb_beam(&c->sky, d[i], c->time, &beam, c->ln_scale, nu[i], rgb);
             t->beams[fitted ? 0 : 1]++;
         } else {
@@ -678,12 +682,13 @@ int umb_render(const umb_scene *sc, int threads, umb_image *img, umb_progress_fn
         }
     }
     c.time = sc->animation.time;
-    /* The unlensed beam of one sample: the pixel's angular radius over sqrt(samples), 0 for the
+    /* The unlensed beam of one sample: the pixel's angular radius times sqrt(share), 0 for the
      * distant camera's parallel rays. Only a fallback: each escaped sample is drawn over its
      * own lensed beam, from neighbouring rays (add_sky). */
+    c.beam_share = c.sky_on ? umb_footprint_share(sc->image.samples) : 1.0;
     c.footprint = c.cam.distant ? 0.0
-                                : 2.0 * c.cam.half_w / sc->image.width / sqrt(UMB_PI) /
-                                      sqrt((double)sc->image.samples);
+                                : 2.0 * c.cam.half_w / sc->image.width *
+                                      sqrt(c.beam_share / UMB_PI);
     c.aovs = sc->output.aovs;
     /* The soft disk: alpha0 from the optical depth surface to mid-plane, tau_mid = integral
      * of alpha0 exp(-z^2/2H^2) dz over z > 0 = alpha0 H sqrt(pi/2). */
@@ -762,7 +767,7 @@ int umb_render(const umb_scene *sc, int threads, umb_image *img, umb_progress_fn
                         int n = 0, any_sky = 0;
                         for (int s = gr; s < N; s += G) {
                             const double sx = (s + 0.5) / N;
-                            const double sy = fmod((s + 0.5) * 0.6180339887498949, 1.0);
+                            const double sy = fmod((s + 0.5) * UMB_FOOTPRINT_PHI, 1.0);
                             const spec_sink sp = {img, i, npix, 1.0 / N};
                             umb_camera_generate(&c.cam, x + sx, y + sy, &cr);
                             render_ray(&c, &cr, &c.beauty_opts, &sp, &res, rgba, &g, &delta,

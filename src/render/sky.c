@@ -355,9 +355,13 @@ static int visit_level(const umb_sky *sky, int k, const query *Q, star_fn fn, vo
  * 1953) f = kappa e^(-kappa c^2/2) / (2 pi (1 - e^(-kappa C^2/2))), kappa = 1/s^2, cut at
  * chord C = min(CUT s, 2): the sphere's own Gaussian, for any radius up to pi.
  * The kernel is evaluated with the beam of the ray (the lookup), not of the star: seen from
- * the star it is the same Gaussian with C carried along the great circle from d (Q only
- * depends on the pair), so a beam that is constant over the star's image is normalised
- * exactly up to the sphere's holonomy (O(area) relative), and flux is conserved.
+ * the star it is the same Gaussian with C carried back along the great circle from d (the
+ * direction from d to s, transported to s, is minus the direction from s to d, at the same
+ * chord: Q only depends on the pair). So where the rays' beams are one beam carried along the
+ * sky (parallel transport), the star's kernel is one Gaussian in its own equal-area
+ * projection and its flux is kept exactly (test_sky: 1e-5 for axis ratios up to 100); the
+ * renderer's beams change from ray to ray, and the flux then holds to the order of that
+ * change across the star's image (test_footprint).
  *
  * Why the beam: a pixel's samples see the sky through the lens, and the beam C_b = J J^T
  * share / pi (J the image-to-sky Jacobian, share the sample's part of a pixel) is the patch
