@@ -201,8 +201,70 @@ static void test_kerr_hit_azimuth(void)
     CHECK(fabs(r9.hit_azimuth - 0.5 * UMB_PI) < 0.5 && r9.hit_azimuth != r0.hit_azimuth);
 }
 
+/* The sky's footprints on the Kerr path (render.c, add_sky): the same bits for 1 and 2
+ * threads, the fit for N = 2 completed by one Kerr ray per pixel, and a = 1e-9 drawing the
+ * starfield as a = 0 does (the Kerr tracer and the Schwarzschild one agree on directions and
+ * so on beams). */
+static void test_kerr_sky_footprint(void)
+{
+    const char *yaml = "camera: {model: pinhole, distance: 30, fov: 50, inclination: 70}\n"
+                       "image: {width: 48, height: 27}\n"
+                       "sky: {model: starfield, density: 2e4, exposure: 45}\n"
+                       "output: {aovs: []}\nintegrator: {tolerance: 1e-11}\n";
+    const char *spins[] = {"spacetime.spin=0.9", "spacetime.spin=1e-9", "spacetime.spin=0"};
+    umb_image tiny[2];
+    for (int q = 0; q < 2; q++) {
+        const int N = q == 0 ? 2 : 3;
+        char ns[32];
+        snprintf(ns, sizeof ns, "image.samples=%d", N);
+        for (int sp = 0; sp < 3; sp++) {
+            if (sp == 2 && N == 2)
+                continue;
+            const char *sets[2] = {spins[sp], ns};
+            umb_scene sc;
+            char err[512];
+            if (umb_scene_load_string(yaml, "t", sets, 2, &sc, err, sizeof err) != 0) {
+                fprintf(stderr, "%s\n", err);
+                CHECK(0);
+                return;
+            }
+            umb_image a, b;
+            CHECK(umb_render(&sc, 1, &a, NULL, NULL, err, sizeof err) == 0);
+            if (sp == 0) {
+                CHECK(umb_render(&sc, 2, &b, NULL, NULL, err, sizeof err) == 0);
+                int same = 1;
+                for (int k = 0; k < 4; k++)
+                    for (int i = 0; i < 48 * 27; i++)
+                        same &= a.rgba[k][i] == b.rgba[k][i];
+                CHECK(same);
+                CHECK(a.sky_beams[0] > a.sky_beams[1] && a.sky_beams[0] > 50);
+                if (N == 2) /* one completing ray per pixel whose two samples escaped */
+                    CHECK(a.sky_beam_rays >= a.sky_beams[0] / 2);
+                umb_image_free(&b);
+            }
+            if (N == 3 && sp >= 1)
+                tiny[sp - 1] = a;
+            else
+                umb_image_free(&a);
+            umb_scene_free(&sc);
+        }
+    }
+    double peak = 0.0, worst = 0.0;
+    for (int i = 0; i < 48 * 27; i++)
+        peak = fmax(peak, tiny[1].rgba[1][i]);
+    for (int i = 0; i < 48 * 27; i++)
+        worst = fmax(worst, fabs(tiny[0].rgba[1][i] - tiny[1].rgba[1][i]) / peak);
+    printf("starfield at a = 1e-9 (Kerr path) against a = 0: largest difference %.1e of the "
+           "peak\n", worst);
+    CHECK(peak > 0.0);
+    CHECK_NEAR(worst, 0.0, 1e-4);
+    umb_image_free(&tiny[0]);
+    umb_image_free(&tiny[1]);
+}
+
 int main(void)
 {
+    test_kerr_sky_footprint();
     test_kerr_hit_azimuth();
     test_shadow_width();
     test_extremes();

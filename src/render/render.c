@@ -45,6 +45,8 @@ typedef struct {
     umb_trace_opts beauty_opts;   /* samples: no escape direction needed (no sky yet) */
     umb_trace_opts centre_opts;   /* pixel-centre ray: escape direction if stmap/order asked */
     umb_trace_opts beam_opts;     /* finite-difference rays of a sky footprint: no disk */
+    umb_trace_opts fill_opts;     /* the ray completing a 2-sample fit: the samples' tracer,
+                                     no disk */
     double ln_scale;              /* exposure in natural-log units */
     umb_xyz_table xyz_table;      /* spectral-integral constants */
     double *bin_ln_a, *bin_c2;    /* Planck coefficients at the spectral bin centres */
@@ -330,7 +332,9 @@ static void count_ray(tally *t, const umb_trace_result *res)
  *   - the pixel's own samples, when every one of them escaped and a linear map fits their
  *     directions (umb_footprint_fit: N >= 3, at most UMB_FOOTPRINT_FIT_MAX per fit; more
  *     samples are fitted in interleaved groups, each spread over the whole pixel): no extra
- *     rays;
+ *     rays. For Kerr with N = 2, one extra ray (the samples' tracer, without the disk) at the
+ *     other corner of their box completes a triangle: one Kerr ray per pixel instead of
+ *     differences for both samples (3 each);
  *   - otherwise (N < 3; a pixel on the shadow's or the disk's edge; directions no linear map
  *     fits, at the photon ring), one-sided differences with two extra rays 1/8 pixel away,
  *     only for escaped samples. They only need where they go, so they are traced without the
@@ -344,16 +348,17 @@ static void count_ray(tally *t, const umb_trace_result *res)
  */
 typedef struct {
     const render_ctx *c;
+    const umb_trace_opts *o;
 } beam_trace_ctx;
 
 /* umb_footprint_trace_fn: the direction of the ray through (px, py), disk ignored. */
 static int beam_trace(void *vctx, double px, double py, double dir[3])
 {
-    const render_ctx *c = ((const beam_trace_ctx *)vctx)->c;
+    const beam_trace_ctx *b = vctx;
     umb_camera_ray cr;
     umb_trace_result res;
-    umb_camera_generate(&c->cam, px, py, &cr);
-    trace(c, &cr, &c->beam_opts, &res);
+    umb_camera_generate(&b->c->cam, px, py, &cr);
+    trace(b->c, &cr, b->o, &res);
     if (res.hit != UMB_HIT_SKY || !res.dir_valid)
         return 0;
     for (int k = 0; k < 3; k++)
@@ -375,14 +380,29 @@ static void add_sky(const render_ctx *c, int n, const double (*x)[2], const doub
     if (!escaped)
         return;
     double jx[3], jy[3];
-    const int fitted = escaped == n && umb_footprint_fit(n, x, d, jx, jy) == UMB_FOOTPRINT_OK;
-    beam_trace_ctx bt = {c};
+    int fitted = 0;
+    if (escaped == n && n >= 3) {
+        fitted = umb_footprint_fit(n, x, d, jx, jy) == UMB_FOOTPRINT_OK;
+    } else if (escaped == n && n == 2 && c->cam.kerr) {
+        /* Two samples span one direction: one extra ray at the corner of their box (the
+         * pixel's other diagonal) completes a triangle. Kerr only: there a ray costs the
+         * same whatever it is for, and this is one per pixel against 6 for differences;
+         * with spin 0 the differences' closed-form rays cost about as much and are local. */
+        double x3[3][2] = {{x[0][0], x[0][1]}, {x[1][0], x[1][1]}, {x[1][0], x[0][1]}};
+        double d3[3][3];
+        memcpy(d3, d, 2 * sizeof d3[0]);
+        const beam_trace_ctx ft = {c, &c->fill_opts};
+        t->beam_rays++;
+        fitted = beam_trace((void *)&ft, x3[2][0], x3[2][1], d3[2]) &&
+                 umb_footprint_fit(3, x3, d3, jx, jy) == UMB_FOOTPRINT_OK;
+    }
+    const beam_trace_ctx bt = {c, &c->beam_opts};
     for (int i = 0; i < n; i++) {
         if (!(w[i] > 0.0) || !(nu[i] > 0.0))
             continue;
         double rgb[3];
-        if (fitted || umb_footprint_diff(beam_trace, &bt, x[i][0], x[i][1], UMB_FOOTPRINT_STEP,
-                                         jx, jy, &t->beam_rays) == 0) {
+        if (fitted || umb_footprint_diff(beam_trace, (void *)&bt, x[i][0], x[i][1],
+                                         UMB_FOOTPRINT_STEP, jx, jy, &t->beam_rays) == 0) {
             umb_sky_beam beam;
             umb_footprint_beam(jx, jy, c->beam_share, &beam);
             umb_sky_rgb_beam(&c->sky, d[i], c->time, &beam, c->ln_scale, nu[i], rgb);
@@ -705,6 +725,7 @@ int umb_render(const umb_scene *sc, int threads, umb_image *img, umb_progress_fn
     c.beam_opts = c.beauty_opts;
     c.beam_opts.disk = 0;
     c.beam_opts.need_escape = 1;
+    c.fill_opts = c.beam_opts;
     if (!c.cam.kerr) {
         c.beam_opts.method = UMB_INTEGRATOR_ANALYTIC;
         c.beam_opts.max_steps = 10000; /* special-function calls: an escape needs a few */
