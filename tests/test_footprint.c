@@ -197,7 +197,7 @@ static void test_distant_jacobian(void)
     dopri.tolerance = 1e-12;
     const double radii[] = {6.0, 6.5, 8.0, 12.0, 20.0};
     const double angles[] = {0.3, 1.9, 4.0};
-    double worst_fd = 0.0, worst_fit = 0.0;
+    double worst_fd = 0.0, worst_fit = 0.0, worst_rt = 0.0;
     for (int r = 0; r < 5; r++)
         for (int a = 0; a < 3; a++) {
             /* the pixel whose corner is at this screen point */
@@ -241,22 +241,28 @@ static void test_distant_jacobian(void)
             const double err_fd = jac_diff(jx, jy, ax, ay);
             CHECK_NEAR(err_fd, 0.0, bound + 1e-9 * jac_norm(ax, ay));
             worst_fd = fmax(worst_fd, err_fd / jac_norm(ax, ay));
-            /* The radial and tangential stretches themselves: |J e_rho| = |dPhi/drho| s,
-             * |J e_t| = |sin Phi| / rho s (e_rho, e_t the screen's radial and tangential
-             * units in pixel axes), and J e_rho is perpendicular to J e_t. */
+            /* The radial and tangential stretches of the renderer's differences themselves:
+             * |J e_rho| = |dPhi/drho| s, |J e_t| = |sin Phi| / rho s (e_rho, e_t the screen's
+             * radial and tangential units in pixel axes), J e_rho perpendicular to J e_t. The
+             * columns are J at points h/2 apart: bound, J's change over h in each axis. */
             {
                 double sx, sy;
                 screen_of(&L, x, y, &sx, &sy);
                 const double rho = hypot(sx, sy), ux = sx / rho, uy = -sy / rho; /* py down */
-                double jr[3], jt[3];
+                double jr[3], jt[3], dx_[3], dy_[3];
                 for (int k = 0; k < 3; k++) {
-                    jr[k] = e0x[k] * ux + e0y[k] * uy;
-                    jt[k] = -e0x[k] * uy + e0y[k] * ux;
+                    jr[k] = jx[k] * ux + jy[k] * uy;
+                    jt[k] = -jx[k] * uy + jy[k] * ux;
+                    dx_[k] = e2x[k] - e0x[k];
+                    dy_[k] = e2y[k] - e0y[k];
                 }
+                const double tol = sqrt(dot3(dx_, dx_)) + sqrt(dot3(dy_, dy_));
                 const double phi = phi_of(&L, rho);
-                CHECK_NEAR(sqrt(dot3(jr, jr)), fabs(dphi_of(&L, rho)) * L.s, 1e-9);
-                CHECK_NEAR(sqrt(dot3(jt, jt)), fabs(sin(phi)) / rho * L.s, 1e-9);
-                CHECK_NEAR(dot3(jr, jt), 0.0, 1e-12);
+                CHECK_NEAR(sqrt(dot3(jr, jr)), fabs(dphi_of(&L, rho)) * L.s, tol);
+                CHECK_NEAR(sqrt(dot3(jt, jt)), fabs(sin(phi)) / rho * L.s, tol);
+                CHECK_NEAR(dot3(jr, jt), 0.0, tol * jac_norm(jx, jy));
+                worst_rt = fmax(worst_rt, fabs(sqrt(dot3(jt, jt)) / (fabs(sin(phi)) / rho * L.s) - 1.0));
+                worst_rt = fmax(worst_rt, fabs(sqrt(dot3(jr, jr)) / (fabs(dphi_of(&L, rho)) * L.s) - 1.0));
             }
             /* The fit of the pixel's own samples (the renderer's lattice), traced by dopri5:
              * a least-squares slope over the pixel, compared with J at the samples' centroid.
@@ -293,7 +299,8 @@ static void test_distant_jacobian(void)
             }
         }
     printf("distant-camera Jacobian, b = 6..20 M: differences within %.1e, pixel fits within "
-           "%.1e of the closed form (relative)\n", worst_fd, worst_fit);
+           "%.1e of the closed form (relative); radial dPhi/db and tangential sin(Phi)/b "
+           "stretches within %.1e\n", worst_fd, worst_fit, worst_rt);
 }
 
 /* ---- footprint.c on synthetic maps ---- */
