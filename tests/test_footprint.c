@@ -236,8 +236,8 @@ static void test_distant_jacobian(void)
                 sdy[k] = e2y[k] - 2.0 * ay[k] + e0y[k];
             }
             const double jn = jac_norm(ax, ay);
-            const double bound =
-                hypot(sqrt(dot3(sdx, sdx)), sqrt(dot3(sdy, sdy))) / 6.0 + jn * jn * jn * h * h / 6.0;
+            const double bound = hypot(sqrt(dot3(sdx, sdx)), sqrt(dot3(sdy, sdy))) / 6.0 +
+                                 jn * jn * jn * h * h / 6.0;
             const double err_fd = jac_diff(jx, jy, ax, ay);
             CHECK_NEAR(err_fd, 0.0, bound + 1e-9 * jac_norm(ax, ay));
             worst_fd = fmax(worst_fd, err_fd / jac_norm(ax, ay));
@@ -258,11 +258,13 @@ static void test_distant_jacobian(void)
                 }
                 const double tol = sqrt(dot3(dx_, dx_)) + sqrt(dot3(dy_, dy_));
                 const double phi = phi_of(&L, rho);
-                CHECK_NEAR(sqrt(dot3(jr, jr)), fabs(dphi_of(&L, rho)) * L.s, tol);
-                CHECK_NEAR(sqrt(dot3(jt, jt)), fabs(sin(phi)) / rho * L.s, tol);
+                const double want_r = fabs(dphi_of(&L, rho)) * L.s;
+                const double want_t = fabs(sin(phi)) / rho * L.s;
+                CHECK_NEAR(sqrt(dot3(jr, jr)), want_r, tol);
+                CHECK_NEAR(sqrt(dot3(jt, jt)), want_t, tol);
                 CHECK_NEAR(dot3(jr, jt), 0.0, tol * jac_norm(jx, jy));
-                worst_rt = fmax(worst_rt, fabs(sqrt(dot3(jt, jt)) / (fabs(sin(phi)) / rho * L.s) - 1.0));
-                worst_rt = fmax(worst_rt, fabs(sqrt(dot3(jr, jr)) / (fabs(dphi_of(&L, rho)) * L.s) - 1.0));
+                worst_rt = fmax(worst_rt, fabs(sqrt(dot3(jt, jt)) / want_t - 1.0));
+                worst_rt = fmax(worst_rt, fabs(sqrt(dot3(jr, jr)) / want_r - 1.0));
             }
             /* The fit of the pixel's own samples (the renderer's lattice), traced by dopri5:
              * a least-squares slope over the pixel, compared with J at the samples' centroid.

@@ -689,7 +689,8 @@ static void beam_integral(const umb_sky *sky, const umb_sky_star *st, const umb_
         ea[k] = cos(t) * e1[k] + sin(t) * e2[k];
         eb[k] = -sin(t) * e1[k] + cos(t) * e2[k];
     }
-    const double sa = hypot(a, UMB_SKY_DEFAULT_STAR_RADIUS), sb = hypot(b, UMB_SKY_DEFAULT_STAR_RADIUS);
+    const double sa = hypot(a, UMB_SKY_DEFAULT_STAR_RADIUS);
+    const double sb = hypot(b, UMB_SKY_DEFAULT_STAR_RADIUS);
     const double La = tan(fmin(4.6 * sa, 1.4)), Lb = tan(fmin(4.6 * sb, 1.4));
     const int na = (int)ceil(La / (sa / 8.0)), nb = (int)ceil(Lb / (sb / 8.0));
     const double ha = La / na, hb = Lb / nb;
