@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# make_seed_gif.sh - a short loop of config/scenes/seed.yaml for docs/turbulence.md.
+# make_seed_gif.sh - a short loop of config/scenes/seed.yaml for docs/turbulence.md, and the
+# strip of four of its frames (t = 0, 4, 8, 12 s) beside it.
 #
 #   bash docs/make_seed_gif.sh       # uses build/umbra-render and build/umbra-tonemap
 #   UMBRA_RENDER=... UMBRA_TONEMAP=... bash docs/make_seed_gif.sh
@@ -8,7 +9,7 @@
 # 0.13 rad/s, the starfield drifts 0.024 rad/s), 320 x 180, the scene's 2 samples per pixel,
 # beauty only; each tone-mapped like the strip (ACES 1.0 SDR video, --exposure -1), then
 # assembled by oiiotool into docs/images/seed.gif at 10 frames per second, looping. The EXRs
-# and PNGs go to a temporary directory that is removed on exit. About 25 s on 2 cores.
+# and PNGs go to a temporary directory that is removed on exit. About 40 s on 2 cores.
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -32,4 +33,6 @@ for f in "$tmp"/seed.*.exr; do
 done
 oiiotool "$tmp"/seed.*.png --siappendall --attrib:type=rational FramesPerSecond 10/1 \
   -o "$img/seed.gif"
-ls -l "$img/seed.gif"
+oiiotool "$tmp/seed.0000.png" "$tmp/seed.0004.png" "$tmp/seed.0008.png" "$tmp/seed.0012.png" \
+  --mosaic 4x1 -o "$img/seed-strip.png"
+ls -l "$img/seed.gif" "$img/seed-strip.png"
