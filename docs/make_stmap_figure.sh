@@ -16,10 +16,12 @@
 # 4. oiiotool --st_warp lenses the plate with stmap.R/G (bilinear, flip_t: v runs up) and the
 #    disk is put over it: comp = beauty A + lensed (1 - A) (A is 0 or 1 at one sample).
 # 5. The difference |beauty - comp| (largest channel) over the map's white (the plate's
-#    maximum), on sky pixels (physics.hit = 0), is printed and shown in false colour.
+#    maximum), on sky pixels (physics.hit = 0), is printed and shown in false colour; also by
+#    the length of each pixel's beam on the world map, estimated from the stmap (as
+#    tests/e2e_plate.sh does): the renderer filters the map over that beam, the STMap does not.
 # Writes docs/images/stmap-plate.png (the plate) and stmap-lensed.png (umbra's map render | the
 # STMapped plate | their difference);
-# the EXRs go to a temporary directory that is removed on exit. A few seconds on 2 cores.
+# the EXRs go to a temporary directory that is removed on exit. About 25 s on 2 cores.
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -83,6 +85,50 @@ awk '{v[NR] = $1; if ($1 <= 1e-6) same++}
           printf "sky pixels: %d; |umbra - STMapped plate| / white: median %.1e, 99th percentile %.1e, 99.9th %.1e, max %.1e; %.1f %% within 1e-6\n",
                  n, v[int((n + 1) / 2)], v[int(0.99 * n)], v[int(0.999 * n)], v[n], 100 * same / n}' \
   "$tmp/sky.txt"
+
+# The same by beam. The stmap's screen derivatives (central differences of the directions the
+# neighbours' stmap names, one-sided next to non-sky pixels) are the image-to-sky Jacobian J;
+# one sample per pixel stands for the beam J / sqrt(pi). In the world map's (lon, lat) plane
+# (east over cos lat), where its texels are pi / 1152 square, its axes decide the renderer's
+# filter (docs/sky.md): below half a texel across and 3/4 of a texel along, one bilinear fetch
+# of the map's own texels, as the plate's; longer, the map averaged along the beam.
+oiiotool "$tmp/diff.exr" "$tmp/render.exr" --ch stmap.R,stmap.G,physics.hit --chappend \
+  --chnames c0,c1,c2,c3 -d float -o "$tmp/diffst.exr"
+inc=$(oiiotool --info -v "$tmp/render.exr" | awk '$1 == "inclination:" {print $2; exit}')
+oiiotool --dumpdata "$tmp/diffst.exr" | awk -v inc="$inc" -v mh=1152 '
+BEGIN { pi = atan2(0, -1); t = inc * pi / 180; tex = pi / mh
+        er[0] = sin(t); er[1] = 0; er[2] = cos(t); et[0] = cos(t); et[1] = 0; et[2] = -sin(t) }
+/Pixel/ { gsub(/[(),:]/, " "); x = $2; y = $3; if (x >= W) W = x + 1; if (y >= H) H = y + 1
+  sky[x, y] = $7 == 0; diff[x, y] = $4; lon = 2 * pi * ($5 - 0.5); lat = pi * ($6 - 0.5)
+  for (k = 0; k < 3; k++)
+    d[x, y, k] = -cos(lat) * cos(lon) * er[k] + (k == 1) * cos(lat) * sin(lon) - sin(lat) * et[k] }
+function jac(x, y, dx, dy, j,   k, a, b) {
+  a = sky[x + dx, y + dy]; b = sky[x - dx, y - dy]
+  if (!a && !b) return 0
+  for (k = 0; k < 3; k++)
+    j[k] = a && b ? (d[x + dx, y + dy, k] - d[x - dx, y - dy, k]) / 2 : \
+           a ? d[x + dx, y + dy, k] - d[x, y, k] : d[x, y, k] - d[x - dx, y - dy, k]
+  return 1 }
+function class(x, y,   lon, cl, sl, e0, e1, n0, n1, ue, un, ve, vn, a, b, c, l1, l2) {
+  if (!jac(x, y, 1, 0, jx) || !jac(x, y, 0, 1, jy)) return 3
+  lon = atan2(d[x, y, 1], d[x, y, 0]); cl = sqrt(d[x, y, 0] ^ 2 + d[x, y, 1] ^ 2); sl = d[x, y, 2]
+  e0 = -sin(lon); e1 = cos(lon); n0 = -sl * cos(lon); n1 = -sl * sin(lon)
+  ue = (jx[0] * e0 + jx[1] * e1) / cl; un = jx[0] * n0 + jx[1] * n1 + jx[2] * cl
+  ve = (jy[0] * e0 + jy[1] * e1) / cl; vn = jy[0] * n0 + jy[1] * n1 + jy[2] * cl
+  a = (ue * ue + ve * ve) / pi; b = (ue * un + ve * vn) / pi; c = (un * un + vn * vn) / pi
+  l1 = (a + c) / 2 + sqrt(((a - c) / 2) ^ 2 + b * b); l2 = l1 > 0 ? (a * c - b * b) / l1 : 0
+  l1 = sqrt(l1) / tex; l2 = sqrt(l2 > 0 ? l2 : 0) / tex
+  return l1 < 0.75 && l2 < 0.5 ? 0 : l1 < 2 ? 1 : l1 < 10 ? 2 : 3 }
+END { for (y = 0; y < H; y++) for (x = 0; x < W; x++)
+        if (sky[x, y]) print class(x, y), diff[x, y] }' | sort -k1,1n -k2,2g |
+  awk 'BEGIN {name[0] = "beam below the renderer'"'"'s filter"; name[1] = "beam 3/4 to 2 texels"
+              name[2] = "beam 2 to 10 texels"; name[3] = "beam 10 texels or more (or unknown)"}
+       {if (NR > 1 && $1 != c) out(); c = $1; v[++n] = $2; same += $2 <= 1e-6}
+       function at(p) {return v[int(p * n) > 0 ? int(p * n) : 1]}
+       function out() {
+         printf "  %s: %d pixels; median %.1e, 99th %.1e, 99.9th %.1e, max %.1e; %.1f %% within 1e-6\n",
+                name[c], n, at(0.5), at(0.99), at(0.999), v[n], 100 * same / n; n = same = 0}
+       END {out()}'
 
 # The panels: ACES 1.0 SDR video, one stop down like docs/images/default.png; the plate at the
 # mosaic's width; the difference on magma from 0 to 5 % of white.
