@@ -42,7 +42,7 @@ typedef struct {
     umb_camera cam;
     umb_disk disk;                /* spin 0 */
     umb_kerr_disk kdisk;          /* spin != 0 */
-    umb_trace_opts beauty_opts;   /* samples: no escape direction needed (no sky yet) */
+    umb_trace_opts beauty_opts;   /* samples: escape direction only with a sky */
     umb_trace_opts centre_opts;   /* pixel-centre ray: escape direction if stmap/order asked */
     umb_trace_opts beam_opts;     /* finite-difference rays of a sky footprint: no disk */
     umb_trace_opts fill_opts;     /* the ray completing a 2-sample fit: the samples' tracer,
