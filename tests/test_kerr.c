@@ -119,6 +119,7 @@ typedef struct {
     double r[8];
     double t_ang[8], t_rad[8]; /* with_time: the two parts of the time at each crossing */
     int outgoing[8];           /* moving out (du/ds < 0) at the crossing */
+    double phi_c[8];           /* Boyer-Lindquist phi at the crossing */
     double theta, phi; /* escape angles */
 } ref_result;
 
@@ -175,6 +176,7 @@ static void ref_trace_n(const umb_kerr_ray *ray, double tol, int with_phi, int w
                     res->t_ang[res->n] = ys[5];
                     res->t_rad[res->n] = ys[6];
                     res->outgoing[res->n] = ys[1] < 0.0;
+                    res->phi_c[res->n] = ys[4];
                     res->r[res->n++] = 1.0 / ys[0];
                 }
                 if (res->n == 8 || res->n == stop_after)
@@ -1260,6 +1262,47 @@ static void test_time(void)
     }
 }
 
+/* The azimuth of a disk hit, which the turbulence is read at, against the Boyer-Lindquist phi
+ * of the independent integrator, for rays that go on to the horizon: the tracer must keep the
+ * frame-dragging rotation while a disk is still ahead of a ray it already knows is captured. */
+static void test_hit_azimuth(void)
+{
+    const double spins[] = {0.9, 0.998, -0.7};
+    double worst = 0.0;
+    int n = 0, captured_inside = 0;
+    for (int si = 0; si < 3; si++) {
+        const double a = spins[si], r_in = umb_isco_radius(a);
+        for (int i = 0; i < 40; i++) {
+            const double th = (50.0 + 0.9 * i) * DEG, psi = 0.4 + 0.9 * i;
+            const double rho = 1.5 + 0.25 * (i % 9); /* inside and around the critical curve */
+            umb_kerr_ray ray;
+            CHECK(umb_kerr_ray_distant(a, th, rho * cos(psi), rho * sin(psi), &ray) == 0);
+            umb_trace_result res;
+            umb_trace_opts o = kopts(1e-12, 1, r_in, 30.0, 0);
+            umb_kerr_trace(&ray, &o, &res, NULL);
+            if (res.hit != UMB_HIT_DISK)
+                continue;
+            ref_result ref;
+            ref_trace_n(&ray, 1e-13, 1, 0, res.order + 1, &ref);
+            if (ref.n != res.order + 1)
+                continue;
+            CHECK_NEAR(ref.r[res.order], res.r_hit, 1e-7 * res.r_hit);
+            worst = fmax(worst, fabs(remainder(res.hit_azimuth - ref.phi_c[res.order],
+                                               2.0 * UMB_PI)));
+            n++;
+            /* the same ray without the disk: captured? then the old early switch-off applied */
+            o.disk = 0;
+            umb_trace_result r2;
+            umb_kerr_trace(&ray, &o, &r2, NULL);
+            captured_inside += r2.hit == UMB_HIT_HORIZON;
+        }
+    }
+    printf("hit azimuth: %d disk hits (%d of them on rays bound for the horizon), worst "
+           "difference from the reference %.2e rad\n", n, captured_inside, worst);
+    CHECK(n >= 30 && captured_inside >= 10);
+    CHECK(worst < 1e-6);
+}
+
 int main(void)
 {
     test_constants();
@@ -1271,5 +1314,6 @@ int main(void)
     test_extremes();
     test_disk();
     test_time();
+    test_hit_azimuth();
     CHECK_DONE();
 }

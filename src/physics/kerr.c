@@ -757,8 +757,11 @@ void umb_kerr_trace_layer(const umb_kerr_ray *ray, const umb_trace_opts *opts,
             res->order++;
             zsign = -zsign;
         }
-        /* Radial fate. Ingoing with U > 0 all the way to the horizon: captured. */
-        if (k.phi_on && y[1] > 0.0 && pot_positive(&k, y[0], u_plus)) {
+        /* Radial fate. Ingoing with U > 0 all the way to the horizon: captured. The rotation
+         * angle is dropped only once no disk is left on the way in (r < r_in): until then a
+         * crossing still needs its azimuth (the turbulence is read there). */
+        if (k.phi_on && y[1] > 0.0 && !(r_disk_lo <= 1.0 / y[0]) &&
+            pot_positive(&k, y[0], u_plus)) {
             k.phi_on = 0;
             nerr = NERR_PHI - 1;
             k1[8] = 0.0;

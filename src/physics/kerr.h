@@ -41,9 +41,11 @@
  *   u = 0              escape, landed on exactly; dir = asymptotic direction of the backward ray;
  *   ingoing, U > 0 on [u, 1/r+]   captured: nothing can turn the ray back (the critical points
  *                      of the quartic U come from a quadratic, so this test is exact and cheap);
- *                      from here the rotation angle is dropped (it diverges at the horizon and
- *                      no longer matters) and the ray is followed to r = r+ (1 + 1e-9) only if
- *                      the disk could still be met or the crossing count is wanted;
+ *                      once no disk is left on the way in (r < r_in) the rotation angle is
+ *                      dropped (it diverges at the horizon and no longer matters; before that
+ *                      a crossing still needs its azimuth), and the ray is followed to
+ *                      r = r+ (1 + 1e-9) only if the disk could still be met or the crossing
+ *                      count is wanted;
  *   outgoing, U > 0 on [0, u], beyond r_out   (only when the escape direction is not wanted)
  *                      nothing more can happen.
  * The conserved quantities are monitored at every accepted step: the radial first integral
