@@ -17,6 +17,7 @@
 #include <string.h>
 
 #include "check.h"
+#include "physics/binet.h"
 #include "physics/constants.h"
 #include "physics/geodesic.h"
 #include "physics/kerr.h"
@@ -111,7 +112,7 @@ static void test_schwarzschild_column(void)
         ray.w0 = 1.0 / b;
         per_order p;
         memset(&p, 0, sizeof p);
-        const umb_layer layer = {H, collect, &p};
+        const umb_layer layer = {H, collect, &p, 0.0};
         umb_trace_result res;
         const umb_trace_opts o = opts(1e-11, 2.0, 200.0);
         umb_trace_layer(&ray, &o, &layer, &res);
@@ -140,7 +141,7 @@ static void test_kerr_column(void)
         CHECK(umb_kerr_ray_distant(a, th, rho * cos(psi), rho * sin(psi), &ray) == 0);
         per_order p;
         memset(&p, 0, sizeof p);
-        const umb_layer layer = {H, collect, &p};
+        const umb_layer layer = {H, collect, &p, 0.0};
         umb_trace_result res;
         const umb_trace_opts o = opts(1e-11, umb_kerr_horizon(a) * 1.01, 200.0);
         umb_kerr_trace_layer(&ray, &o, &layer, &res, NULL);
@@ -153,6 +154,76 @@ static void test_kerr_column(void)
     CHECK(worst < 1e-5); /* measured 1.7e-6 */
 }
 
+/* Total column of a ray, summed over its segments. */
+static int add_column(void *ctx, const umb_layer_segment *s)
+{
+    *(double *)ctx += s->column;
+    return 0;
+}
+
+/* The disk's sharp radial edges: rays whose periapsis lies near r_in pass through the slab
+ * along it and cross the edge inside the slab. Their column against an independent brute-force
+ * sum (RK4 on the Binet equation in steps of 2e-5 rad, the midpoint rule on the Gaussian, the
+ * edge cells weighted by the part of their radii inside). Without landing on the edges, Simpson steps straddling them erred by up
+ * to 17% (5.6% on these rays); landed, 6.7e-4 of (C + 0.01). */
+static void test_edges(void)
+{
+    const double H = 0.3, r_in = 6.0, r_out = 12.0, inc = 80.0 * DEG;
+    double worst = 0.0;
+    int n = 0;
+    for (int i = 0; i < 24; i++) {
+        const double b = 5.6 + 0.07 * i, psi = 1.4 + 0.013 * i; /* periapses 4.1 .. 6.1 M */
+        umb_ray ray;
+        memset(&ray, 0, sizeof ray);
+        const double er[3] = {sin(inc), 0.0, cos(inc)}, up[3] = {-cos(inc), 0.0, sin(inc)};
+        for (int j = 0; j < 3; j++) {
+            ray.ex[j] = er[j];
+            ray.ey[j] = cos(psi) * (j == 1) + sin(psi) * up[j];
+        }
+        ray.b = b;
+        ray.w0 = 1.0 / b;
+        double col = 0.0;
+        const umb_layer layer = {H, add_column, &col, 0.0};
+        umb_trace_result res;
+        const umb_trace_opts o = opts(1e-11, r_in, r_out);
+        umb_trace_layer(&ray, &o, &layer, &res);
+        /* brute force: from infinity until escape or capture */
+        umb_binet_state y = {0.0, 1.0 / b};
+        const double h = 2e-5;
+        double ref = 0.0, phi = 0.0;
+        for (long k = 0; k < 2000000; k++) {
+            const umb_binet_state y1 = umb_rk4_step(y, h);
+            const double um = 0.5 * (y.u + y1.u), pm = phi + 0.5 * h;
+            if (y.u > 0.0 && y1.u > 0.0) {
+                /* the part of the cell inside the radii, linear in r across it */
+                const double ra = 1.0 / y.u, rb = 1.0 / y1.u;
+                const double lo = fmin(ra, rb), hi = fmax(ra, rb);
+                const double in = hi > lo ? fmax(0.0, fmin(hi, r_out) - fmax(lo, r_in)) / (hi - lo)
+                                          : (lo >= r_in && lo <= r_out);
+                const double zr = cos(pm) * ray.ex[2] + sin(pm) * ray.ey[2];
+                const double x = zr / (um * H);
+                ref += h * in * exp(-0.5 * x * x) / (um * um * b);
+            }
+            y = y1;
+            phi += h;
+            if (y.u <= 0.0 || y.u >= 0.5)
+                break;
+        }
+        if (!(ref > 1e-3))
+            continue;
+        /* the landing leaves up to 1e-3 H of a step across an edge: an absolute floor */
+        worst = fmax(worst, fabs(col - ref) / (ref + 0.01));
+        n++;
+        if (getenv("VERBOSE"))
+            fprintf(stderr, "  b %.3f col %.6e ref %.6e hit %d steps %ld\n", b, col, ref, res.hit,
+                    res.steps);
+    }
+    fprintf(stderr, "edges: %d rays through the inner edge, column worst error %.2e of (C + 0.01)\n",
+            n, worst);
+    CHECK(n >= 10);
+    CHECK(worst < 2e-3); /* measured 6.7e-4 */
+}
+
 /* A tracer with a layer that never stops it finds the same geometry as without one. */
 static void test_layer_keeps_geometry(void)
 {
@@ -160,7 +231,7 @@ static void test_layer_keeps_geometry(void)
     CHECK(umb_kerr_ray_distant(0.9, 60.0 * DEG, 2.0, 5.5, &ray) == 0);
     per_order p;
     memset(&p, 0, sizeof p);
-    const umb_layer layer = {0.01, collect, &p};
+    const umb_layer layer = {0.01, collect, &p, 0.0};
     umb_trace_result r0, r1;
     umb_trace_opts o = opts(1e-11, 3.0, 30.0);
     umb_kerr_trace_layer(&ray, &o, &layer, &r1, NULL);
@@ -312,6 +383,7 @@ int main(void)
     test_schwarzschild_column();
     test_kerr_column();
     test_layer_keeps_geometry();
+    test_edges();
     test_opaque_limit("spacetime.spin=0");
     test_opaque_limit("spacetime.spin=0.7");
     test_transparent_limit();

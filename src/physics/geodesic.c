@@ -130,39 +130,89 @@ static double layer_density(const umb_ray *ray, const umb_trace_opts *opts, doub
     return exp(-0.5 * x * x) / (u * u * ray->b);
 }
 
+double umb_layer_extent(const umb_layer *layer)
+{
+    return layer->extent > 6.0 ? layer->extent : 6.0;
+}
+
 /*
- * The largest step in phi from (phi, y) that keeps Simpson's rule on the slab accurate:
+ * The largest step in phi from (phi, y) that keeps Simpson's rule on the slab accurate, with
+ * X = umb_layer_extent (the slab is resolved where |z| < X H; the Gaussian is 1.5e-8 at 6 H):
  *  - far from the plane, z/r = zeta moves at most at |zeta'| <= R_z (the amplitude of zeta), so
- *    the step may not bring zeta into the zone |zeta| < 6 H / r_in (the slab's angular extent,
+ *    the step may not bring zeta into the zone |zeta| < X H / r_in (the slab's angular extent,
  *    r >= r_in) faster than that (a bound, not a forecast: z can turn back toward the plane);
- *  - in the zone, |dz| <= 0.4 H per step while |z| < 6 H (the Gaussian is 1.5e-8 there), else a
- *    step that stops about 6 H short of the slab, and the disk's sharp radial edges approached
- *    in steps of 0.25 H in r (Simpson's nodes see an edge as a step and would draw it jagged);
- *  - no cap inward inside r_in (beyond the photon sphere) or outward beyond r_out: no slab is met.
+ *  - in the zone, |dz| <= 0.4 H per step while |z| < X H, else a step that stops about X H
+ *    short of the slab; inside the slab the disk's sharp radial edges are landed on (linear
+ *    forecast, crossing by at most 1e-3 H), so no Simpson step straddles one;
+ *  - no cap inward below the photon sphere inside r_in (certain capture) or outward beyond
+ *    r_out: no slab is met.
  */
-static double layer_step_cap(const umb_ray *ray, const umb_trace_opts *opts, double H,
-                             double phi, umb_binet_state y)
+static double layer_step_cap(const umb_ray *ray, const umb_trace_opts *opts,
+                             const umb_layer *layer, double phi, umb_binet_state y)
 {
     if (!(y.u > 0.0))
         return INFINITY;
-    const double r = 1.0 / y.u;
-    if ((r < opts->r_in && y.w > 0.0 && r > 3.0) || (r > opts->r_out && y.w < 0.0))
+    const double r = 1.0 / y.u, H = layer->thickness, X = umb_layer_extent(layer);
+    if ((r < opts->r_in && y.w > 0.0 && r < 3.0) || (r > opts->r_out && y.w < 0.0))
         return INFINITY;
     double zc, dzc;
     zeta(ray, phi, &zc, &dzc);
-    const double rz = hypot(ray->ex[2], ray->ey[2]), zone = 6.0 * H / opts->r_in;
+    const double rz = hypot(ray->ex[2], ray->ey[2]), zone = X * H / opts->r_in;
     if (fabs(zc) > zone)
         return fmax(fabs(zc) - zone, 0.1 * zone) / rz;
     const double z = zc * r;
-    const double rate = fmax(fabs(dzc * r - zc * y.w * r * r), fabs(dzc) * r); /* >= |dz/dphi| */
-    if (!(rate > 0.0))
-        return INFINITY;
-    if (fabs(z) < 6.0 * H) {
-        const double dr = fabs(y.w) * r * r, edge = fmin(fabs(r - opts->r_in), fabs(r - opts->r_out));
-        const double cap_r = dr > 0.0 ? fmax(0.25 * H, edge - H) / dr : INFINITY;
-        return fmin(0.4 * H / rate, cap_r);
+    const double dr = -y.w * r * r; /* dr/dphi */
+    if (fabs(z) >= X * H) {
+        const double rate = fmax(fabs(dzc * r + zc * dr), fabs(dzc) * r); /* >= |dz/dphi| */
+        return rate > 0.0 ? fmax(0.4 * H, fabs(z) - X * H) / rate : INFINITY;
     }
-    return fmax(0.4 * H, fabs(z) - 6.0 * H) / rate;
+    double cap = INFINITY;
+    const double edges[2] = {opts->r_in, opts->r_out};
+    for (int k = 0; k < 2; k++)
+        if ((edges[k] - r) * dr > 0.0)
+            cap = fmin(cap, (fabs(edges[k] - r) + 1e-3 * H) / fabs(dr));
+    const double rate = fmax(fabs(dzc * r + zc * dr), fabs(dzc) * r);
+    return rate > 0.0 ? fmin(cap, 0.4 * H / rate) : cap;
+}
+
+/* Fraction of the step (y -> y1 over h) at which the ray meets a radial edge of the slab
+ * (r_in or r_out) inside it, from the cubic Hermite interpolant of u (u' = w), or 1 if none:
+ * steps that would straddle an edge with |z| < X H at either end are retried ending on it, so
+ * Simpson's rule never sees the edge's step between its nodes. A step starting or ending
+ * within 1e-5 H of the edge is not retried (it is on it). */
+static double layer_edge_fraction(const umb_ray *ray, const umb_trace_opts *opts,
+                                  const umb_layer *layer, double phi, umb_binet_state y,
+                                  umb_binet_state y1, double h)
+{
+    if (!(y.u > 0.0 && y1.u > 0.0))
+        return 1.0;
+    const double H = layer->thickness, X = umb_layer_extent(layer);
+    double z0, z1, dz;
+    zeta(ray, phi, &z0, &dz);
+    zeta(ray, phi + h, &z1, &dz);
+    if (!(fabs(z0 / y.u) < X * H || fabs(z1 / y1.u) < X * H))
+        return 1.0;
+    const double r0 = 1.0 / y.u, r1 = 1.0 / y1.u, edges[2] = {opts->r_in, opts->r_out};
+    double best = 1.0;
+    for (int k = 0; k < 2; k++) {
+        const double e = edges[k], ue = 1.0 / e;
+        if (!((r0 - e) * (r1 - e) < 0.0) || fabs(r0 - e) <= 1e-5 * H || fabs(r1 - e) <= 1e-5 * H)
+            continue;
+        /* bisection on the Hermite cubic of u - ue */
+        const double g0 = y.u - ue, g1 = y1.u - ue, d0 = h * y.w, d1 = h * y1.w;
+        double lo = 0.0, hi = 1.0;
+        for (int it = 0; it < 50; it++) {
+            const double t = 0.5 * (lo + hi), t2 = t * t, t3 = t2 * t;
+            const double p = (2.0 * t3 - 3.0 * t2 + 1.0) * g0 + (t3 - 2.0 * t2 + t) * d0 +
+                             (-2.0 * t3 + 3.0 * t2) * g1 + (t3 - t2) * d1;
+            if (p * g0 > 0.0)
+                lo = t;
+            else
+                hi = t;
+        }
+        best = fmin(best, hi);
+    }
+    return best;
 }
 
 void umb_trace(const umb_ray *ray, const umb_trace_opts *opts, umb_trace_result *res)
@@ -237,7 +287,7 @@ void umb_trace_layer(const umb_ray *ray, const umb_trace_opts *opts, const umb_l
         }
         double h_try = fmin(h, h_max);
         if (layer)
-            h_try = fmin(h_try, layer_step_cap(ray, opts, layer->thickness, phi, y));
+            h_try = fmin(h_try, layer_step_cap(ray, opts, layer, phi, y));
         int to_cross = 0;
         if (crossings && phi + h_try >= phi_cross) {
             h_try = phi_cross - phi;
@@ -257,6 +307,14 @@ void umb_trace_layer(const umb_ray *ray, const umb_trace_opts *opts, const umb_l
                 h_next = fmax(h_next, h);
         } else {
             y1 = umb_rk4_step(y, h_try);
+            h_next = opts->step; /* after a step shortened to an edge, the fixed step again */
+        }
+        if (layer) {
+            const double f = layer_edge_fraction(ray, opts, layer, phi, y, y1, h_try);
+            if (f < 1.0) { /* retry ending on the slab's edge */
+                h = f * h_try;
+                continue;
+            }
         }
 
         if (y1.u >= 0.5) {

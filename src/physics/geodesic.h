@@ -98,7 +98,12 @@ typedef struct {
     /* Called for each step with C > 0, in order from the camera; returns 1 to end the ray. */
     int (*segment)(void *ctx, const umb_layer_segment *s);
     void *ctx;
+    double extent;          /* half-height of the resolved slab in H (values below 6 mean 6):
+                               where the caller's absorption is negligible, sqrt(2 ln(tau/eps)) */
 } umb_layer;
+
+/* The resolved half-height of a layer, in units of its H: max(6, layer->extent). */
+double umb_layer_extent(const umb_layer *layer);
 
 /* Resets every field: unresolved, nothing met, rmin = the start radius 1/u0 (INFINITY for 0).
  * Shared by the tracers (Binet, closed form, seed, Kerr) so none leaves a field unset. */

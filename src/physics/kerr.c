@@ -478,33 +478,62 @@ static double layer_density(const kerr_ctx *k, const umb_trace_opts *opts, doubl
     return exp(-0.5 * x * x) * (r * r + k->a2 * nz * nz);
 }
 
-/* As in geodesic.c (layer_step_cap there): n_z moves at most at |n'| <= omega_n, so the step
- * may not bring it into the slab's zone |n_z| < 6 H / r_in faster than that; in the zone |dz|
- * <= 0.4 H per step while |z| < 6 H (dz/dsigma = n_z' r - n_z u' r^2), else a stop about 6 H
- * short, and the radial edges in steps of 0.25 H; no cap inward inside r_in (beyond the photon
- * orbits) or outward beyond r_out. */
-static double layer_step_cap(const umb_trace_opts *opts, double H, double omega_n,
+/* As in geodesic.c (layer_step_cap there, X = umb_layer_extent): n_z moves at most at
+ * |n'| <= omega_n, so the step may not bring it into the slab's zone |n_z| < X H / r_in faster
+ * than that; in the zone |dz| <= 0.4 H per step while |z| < X H (dz/dsigma = n_z' r + n_z
+ * dr/dsigma, dr/dsigma = -u' r^2), else a stop about X H short, and inside the slab the radial
+ * edges landed on; no cap inward inside r_in on a ray already bound for the horizon, or outward
+ * beyond r_out. */
+static double layer_step_cap(const kerr_ctx *k, const umb_trace_opts *opts,
+                             const umb_layer *layer, double omega_n, double u_plus,
                              const double *y)
 {
     const double u = y[0];
     if (!(u > 0.0))
         return INFINITY;
-    const double r = 1.0 / u;
-    if ((r < opts->r_in && y[1] > 0.0 && r > 4.0) || (r > opts->r_out && y[1] < 0.0))
+    const double r = 1.0 / u, H = layer->thickness, X = umb_layer_extent(layer);
+    if (r > opts->r_out && y[1] < 0.0)
         return INFINITY;
-    const double zone = 6.0 * H / opts->r_in;
+    if (r < opts->r_in && y[1] > 0.0 && pot_positive(k, u, u_plus))
+        return INFINITY;
+    const double zone = X * H / opts->r_in;
     if (fabs(y[4]) > zone)
         return fmax(fabs(y[4]) - zone, 0.1 * zone) / omega_n;
-    const double z = y[4] * r;
-    const double rate = fmax(fabs(y[7] * r - y[4] * y[1] * r * r), fabs(y[7]) * r);
-    if (!(rate > 0.0))
-        return INFINITY;
-    if (fabs(z) < 6.0 * H) {
-        const double dr = fabs(y[1]) * r * r, edge = fmin(fabs(r - opts->r_in), fabs(r - opts->r_out));
-        const double cap_r = dr > 0.0 ? fmax(0.25 * H, edge - H) / dr : INFINITY;
-        return fmin(0.4 * H / rate, cap_r);
+    const double z = y[4] * r, dr = -y[1] * r * r;
+    const double rate = fmax(fabs(y[7] * r + y[4] * dr), fabs(y[7]) * r);
+    if (fabs(z) >= X * H)
+        return rate > 0.0 ? fmax(0.4 * H, fabs(z) - X * H) / rate : INFINITY;
+    double cap = INFINITY;
+    const double edges[2] = {opts->r_in, opts->r_out};
+    for (int e = 0; e < 2; e++)
+        if ((edges[e] - r) * dr > 0.0)
+            cap = fmin(cap, (fabs(edges[e] - r) + 1e-3 * H) / fabs(dr));
+    return rate > 0.0 ? fmin(cap, 0.4 * H / rate) : cap;
+}
+
+/* Fraction of the step (y -> y1 over h) at which the ray meets r_in or r_out inside the slab
+ * (|z| < X H at either end), from the cubic Hermite interpolant of u, or 1 if none; a step
+ * starting or ending within 1e-5 H of the edge is on it (as geodesic.c). */
+static double layer_edge_fraction(const umb_trace_opts *opts, const umb_layer *layer,
+                                  const double *y, const double *y1, double h)
+{
+    if (!(y[0] > 0.0 && y1[0] > 0.0))
+        return 1.0;
+    const double H = layer->thickness, X = umb_layer_extent(layer);
+    if (!(fabs(y[4] / y[0]) < X * H || fabs(y1[4] / y1[0]) < X * H))
+        return 1.0;
+    const double r0 = 1.0 / y[0], r1 = 1.0 / y1[0], edges[2] = {opts->r_in, opts->r_out};
+    double best = 1.0;
+    for (int e = 0; e < 2; e++) {
+        const double re = edges[e], ue = 1.0 / re;
+        if (!((r0 - re) * (r1 - re) < 0.0) || fabs(r0 - re) <= 1e-5 * H ||
+            fabs(r1 - re) <= 1e-5 * H)
+            continue;
+        const double g0 = y[0] - ue;
+        best = fmin(best, hermite_root(g0 > 0.0 ? 1.0 : -1.0, g0, h * y[1], y1[0] - ue,
+                                       h * y1[1]));
     }
-    return fmax(0.4 * H, fabs(z) - 6.0 * H) / rate;
+    return best;
 }
 
 void umb_kerr_trace(const umb_kerr_ray *ray, const umb_trace_opts *opts, umb_trace_result *res,
@@ -595,7 +624,7 @@ void umb_kerr_trace_layer(const umb_kerr_ray *ray, const umb_trace_opts *opts,
         }
         double ht = fmin(h, h_max);
         if (layer)
-            ht = fmin(ht, layer_step_cap(opts, layer->thickness, wn, y));
+            ht = fmin(ht, layer_step_cap(&k, opts, layer, wn, u_plus, y));
         double y1[NY], k7[NY];
         res->steps++;
         const double err = dopri5(&k, y, k1, ht, tol, nerr, y1, k7);
@@ -604,6 +633,13 @@ void umb_kerr_trace_layer(const umb_kerr_ray *ray, const umb_trace_opts *opts,
             continue;
         }
         double h_next = ht * fmin(5.0, fmax(0.2, 0.9 * pow(fmax(err, 1e-300), -0.2)));
+        if (layer) { /* a slab edge inside the step: retry ending on it (geodesic.c) */
+            const double f = layer_edge_fraction(opts, layer, y, y1, ht);
+            if (f < 1.0) {
+                h = f * ht;
+                continue;
+            }
+        }
 
         /* Events inside the step: the earliest by a cubic Hermite estimate. */
         int ev = EV_NONE;

@@ -63,6 +63,7 @@ typedef struct {
     int thick;                    /* disk.thickness > 0: the soft slab (thickness.md) */
     double thickness;             /* its Gaussian scale height H, M */
     double alpha0;                /* mid-plane absorption coefficient, 1/M */
+    double slab_extent;           /* resolved half-height in H: where tau_mid e^(-x^2/2) < 1e-8 */
 } render_ctx;
 
 /* Traces one camera ray: spin 0 takes the Schwarzschild path, so no scene pays for Kerr. */
@@ -266,7 +267,7 @@ static void render_ray(const render_ctx *c, const umb_camera_ray *cr, const umb_
     L.cr = cr;
     L.spec = spec;
     L.trans = 1.0;
-    const umb_layer layer = {c->thickness, slab_segment, &L};
+    const umb_layer layer = {c->thickness, slab_segment, &L, c->slab_extent};
     if (c->cam.kerr)
         umb_kerr_trace_layer(&cr->kray, o, &layer, res, NULL);
     else
@@ -703,6 +704,9 @@ int umb_render(const umb_scene *sc, int threads, umb_image *img, umb_progress_fn
     c.thick = sc->disk.enabled && sc->disk.thickness > 0.0;
     c.thickness = sc->disk.thickness;
     c.alpha0 = c.thick ? sc->disk.opacity / (c.thickness * sqrt(0.5 * UMB_PI)) : 0.0;
+    /* Beyond x H the slab's optical depth is below 1e-8 even at opacity 1e12 (x = 9.6): the
+     * tracers resolve it that far (6 H, the Gaussian's 1.5e-8, up to opacity 1) */
+    c.slab_extent = c.thick ? sqrt(2.0 * log(fmax(sc->disk.opacity, 1.0) * 1e8)) : 0.0;
     if (c.thick) {
         c.xyz_lut = malloc(sizeof *c.xyz_lut);
         if (!c.xyz_lut) {
