@@ -224,6 +224,42 @@ static void test_edges(void)
     CHECK(worst < 2e-3); /* measured 6.7e-4 */
 }
 
+static const char *SCENE; /* below */
+
+/* A radial ray (aimed at the centre) passes through the slab too: in the plane its column is
+ * the length of [r_in, r_out] it crosses (dlambda = |dr| for E = 1), and the centre pixel of an
+ * edge-on image looks like its neighbours. */
+static void test_radial(void)
+{
+    umb_ray ray;
+    memset(&ray, 0, sizeof ray);
+    ray.ex[0] = 1.0;  /* camera on the x axis, in the plane */
+    ray.ey[1] = 1.0;
+    ray.u0 = 1.0 / 30.0;
+    ray.w0 = 1.0;     /* inward */
+    ray.radial = 1;
+    double col = 0.0;
+    const umb_layer layer = {0.1, add_column, &col, 0.0};
+    umb_trace_result res;
+    const umb_trace_opts o = opts(1e-11, 6.0, 20.0);
+    umb_trace_layer(&ray, &o, &layer, &res);
+    CHECK_NEAR(col, 14.0, 1e-12);
+    CHECK(res.hit == UMB_HIT_HORIZON);
+
+    umb_scene sc;
+    umb_image img;
+    char err[512];
+    const char *sets[] = {"image.width=41", "image.height=21", "camera.inclination=90",
+                          "disk.thickness=0.3", "disk.opacity=5"};
+    CHECK(umb_scene_load_string(SCENE, "radial", sets, 5, &sc, err, sizeof err) == 0);
+    CHECK(umb_render(&sc, 0, &img, NULL, NULL, err, sizeof err) == 0);
+    const size_t c = (size_t)10 * 41 + 20, l = c - 1, r = c + 1;
+    CHECK(img.aov[UMB_CH_HIT][c] == UMB_HIT_DISK);
+    CHECK_NEAR(img.rgba[1][c] / (0.5 * (img.rgba[1][l] + img.rgba[1][r])), 1.0, 0.05);
+    umb_image_free(&img);
+    umb_scene_free(&sc);
+}
+
 /* A tracer with a layer that never stops it finds the same geometry as without one. */
 static void test_layer_keeps_geometry(void)
 {
@@ -384,6 +420,7 @@ int main(void)
     test_kerr_column();
     test_layer_keeps_geometry();
     test_edges();
+    test_radial();
     test_opaque_limit("spacetime.spin=0");
     test_opaque_limit("spacetime.spin=0.7");
     test_transparent_limit();

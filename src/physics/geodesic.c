@@ -89,6 +89,60 @@ static void trace_radial(const umb_ray *ray, umb_trace_result *res)
     }
 }
 
+/* A radial ray through the slab: position direction ex fixed, z = r ex_z, and for E = 1
+ * |dr/dlambda| = 1 (a radial null geodesic), so the column over [ra, rb] is the Gaussian's
+ * integral in r, erf in closed form. Reported in pieces of at most 5% in r (the gas's g and T
+ * change along them) up to where |z| reaches the resolved height; the time is r_* apart from
+ * the start (t + s r_* is constant along a radial null ray). */
+static void trace_radial_layer(const umb_ray *ray, const umb_trace_opts *opts,
+                               const umb_layer *layer, umb_trace_result *res)
+{
+    const double r0 = ray->u0 > 0.0 ? 1.0 / ray->u0 : INFINITY;
+    const int inward = ray->w0 > 0.0;
+    const double H = layer->thickness, X = umb_layer_extent(layer), ez = fabs(ray->ex[2]);
+    const double zlim = ez > 0.0 ? X * H / ez : INFINITY; /* r beyond which |z| > X H */
+    double lo = fmax(opts->r_in, UMB_SCHW_HORIZON), hi = fmin(opts->r_out, zlim);
+    lo = inward ? lo : fmax(lo, r0);
+    hi = inward ? fmin(hi, r0) : hi;
+    const double rstar0 = isfinite(r0) ? r0 + 2.0 * log(r0 / 2.0 - 1.0) : 0.0;
+    const double k = ez / (H * sqrt(2.0));
+    for (double a = inward ? hi : lo; hi > lo;) {
+        const double b = inward ? fmax(lo, a / 1.05) : fmin(hi, a * 1.05);
+        const double ra = fmin(a, b), rb = fmax(a, b);
+        const double col = ez > 0.0 ? sqrt(0.5 * UMB_PI) * H / ez * (erf(k * rb) - erf(k * ra))
+                                    : rb - ra;
+        umb_layer_segment seg;
+        seg.r = 0.5 * (ra + rb);
+        seg.z = ray->ex[2] * seg.r;
+        seg.azimuth = atan2(ray->ex[1], ray->ex[0]);
+        seg.outgoing = !inward;
+        seg.column = col;
+        seg.order = 0;
+        seg.r_ends[0] = a;
+        seg.r_ends[1] = b;
+        for (int e = 0; e < 2; e++) { /* t_b = s (r_*(r_0) - r_*(r)), s = +1 inward */
+            const double r = seg.r_ends[e], rs = r + 2.0 * log(r / 2.0 - 1.0);
+            seg.t_ends[e] = -(inward ? rstar0 - rs : rs - rstar0);
+        }
+        seg.t_emit = 0.5 * (seg.t_ends[0] + seg.t_ends[1]);
+        seg.time_valid = opts->need_time && (isfinite(r0) || inward);
+        if (col > 0.0 && layer->segment(layer->ctx, &seg)) {
+            res->hit = UMB_HIT_DISK;
+            res->r_hit = seg.r;
+            res->outgoing_at_hit = seg.outgoing;
+            res->hit_azimuth = seg.azimuth;
+            res->t_emit = seg.time_valid ? seg.t_emit : 0.0;
+            res->time_valid = seg.time_valid;
+            res->rmin = fmin(r0, inward ? seg.r : r0);
+            return;
+        }
+        if (b == (inward ? lo : hi))
+            break;
+        a = b;
+    }
+    trace_radial(ray, res);
+}
+
 void umb_trace_result_reset(umb_trace_result *res, double u0)
 {
     res->hit = UMB_HIT_UNRESOLVED;
@@ -228,7 +282,10 @@ void umb_trace_layer(const umb_ray *ray, const umb_trace_opts *opts, const umb_l
     if (layer && !(opts->disk && layer->thickness > 0.0))
         layer = NULL;
     if (ray->radial) {
-        trace_radial(ray, res);
+        if (layer)
+            trace_radial_layer(ray, opts, layer, res);
+        else
+            trace_radial(ray, res);
         return;
     }
     if (opts->method == UMB_INTEGRATOR_SEED) {
