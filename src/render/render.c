@@ -207,8 +207,17 @@ static int slab_segment(void *ctx, const umb_layer_segment *s)
     at.time_valid = s->time_valid;
     double g, delta, t_emit;
     disk_emission(c, L->cr, &at, &g, &delta, &t_emit);
-    if (!(g > 0.0) || !isfinite(g))
-        return 0;
+    if (!(g > 0.0) || !isfinite(g)) {
+        /* No timelike orbit for the gas (disk.inner inside a Kerr hole's photon orbits): as
+         * the thin disk there, opaque and dark. */
+        if (!L->ph) {
+            L->ph = 1;
+            L->at = at;
+            L->ph_g = L->ph_delta = 0.0;
+        }
+        L->trans = 0.0;
+        return 1;
+    }
     /* The gas-frame photon energy in the ray's normalisation (geodesic.h): Schwarzschild rays
      * have E = 1, so E_gas = nu_gas = nu_obs / g; Kerr rays are 1 at the camera, E_gas = 1/g. */
     const double e_gas = c->cam.kerr ? 1.0 / g : c->cam.nu_obs / g;
