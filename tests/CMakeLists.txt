@@ -25,3 +25,11 @@ endforeach()
 add_executable(umbra-exrcheck exrcheck.c)
 target_link_libraries(umbra-exrcheck PRIVATE umbra_io m)
 set_tests_properties(test_kerr test_kerr_render PROPERTIES LABELS "kerr;extreme")
+
+# Crafted EXR files (tests/hostile_exr.h): the reader's unit test writes them itself, the
+# end-to-end script with umbra-hostile-exr.
+target_sources(test_exr_hostile PRIVATE hostile_exr.c)
+target_include_directories(test_exr_hostile PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+add_executable(umbra-hostile-exr hostile_exr_tool.c hostile_exr.c)
+set_property(TEST e2e_hostile_exr APPEND PROPERTY ENVIRONMENT
+  "UMBRA_HOSTILE_EXR=$<TARGET_FILE:umbra-hostile-exr>")

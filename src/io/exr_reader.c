@@ -4,8 +4,15 @@
  * We open the file ourselves and hand OpenEXR a pread()-based stream so that "missing file",
  * "not an EXR file" and real read errors can be told apart and reported in one line, and the
  * library's messages are captured instead of printed to stderr.
+ *
+ * Every number in the header is the file author's: the data window, the channel list and the
+ * chunking are checked, and the memory they imply counted, before anything is allocated, and
+ * the library's messages and the file's names are escaped before they are quoted.
  */
 #include "io/exr.h"
+
+#include "io/escape.h"
+#include "io/memory.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -21,10 +28,11 @@ typedef struct {
     int fd;
     int64_t size;
     int io_errno;        /* errno of the first failed pread, 0 if none */
-    char msg[256];       /* first message from the library's error callback */
+    char msg[512];       /* first message from the library's error callback, escaped */
 } read_stream;
 
-/* Keeps the library quiet on stderr; the first message becomes part of our one-line error. */
+/* Keeps the library quiet on stderr; the first message becomes part of our one-line error.
+ * It often quotes the file (attribute and channel names), hence the escaping. */
 static void on_error(exr_const_context_t ctxt, exr_result_t code, const char *msg)
 {
     void *ud = NULL;
@@ -32,10 +40,8 @@ static void on_error(exr_const_context_t ctxt, exr_result_t code, const char *ms
         return;
     read_stream *rs = ud;
     if (rs->msg[0] == '\0') {
-        snprintf(rs->msg, sizeof rs->msg, "%s", msg ? msg : exr_get_default_error_message(code));
-        for (char *p = rs->msg; *p; p++)
-            if (*p == '\n' || *p == '\r')
-                *p = ' ';
+        const char *m = msg ? msg : exr_get_default_error_message(code);
+        umb_escape(rs->msg, sizeof rs->msg, m, strnlen(m, 200));
     }
 }
 
@@ -138,6 +144,9 @@ static int open_exr(const char *path, read_stream *rs, exr_context_t *ctxt, char
         close(rs->fd);
         return -1;
     }
+    /* What the library reported while still accepting the header is no cause of a later
+     * failure; that one's own message must be the one quoted. */
+    rs->msg[0] = '\0';
     return 0;
 }
 
@@ -186,15 +195,18 @@ static int map_compression(exr_compression_t c)
 }
 
 /* Copies every attribute of the part: string/float/double/int natively, other types as a
- * STRING holding the type name. Returns 0, or -1 when out of memory. */
-static int read_attrs(exr_const_context_t ctxt, int part, umb_exr_image *img)
+ * STRING holding the type name. Returns 0, or -1 when out of memory with *failed the size
+ * that could not be allocated. */
+static int read_attrs(exr_const_context_t ctxt, int part, umb_exr_image *img, size_t *failed)
 {
     int32_t count = 0;
     if (exr_get_attribute_count(ctxt, part, &count) != EXR_ERR_SUCCESS || count <= 0)
         return 0;
     img->attrs = calloc((size_t)count, sizeof *img->attrs);
-    if (!img->attrs)
+    if (!img->attrs) {
+        *failed = (size_t)count * sizeof *img->attrs;
         return -1;
+    }
     for (int32_t i = 0; i < count; i++) {
         const exr_attribute_t *a = NULL;
         if (exr_get_attribute_by_index(ctxt, part, EXR_ATTR_LIST_FILE_ORDER, i, &a) !=
@@ -202,16 +214,18 @@ static int read_attrs(exr_const_context_t ctxt, int part, umb_exr_image *img)
             continue;
         umb_exr_read_attr *o = &img->attrs[img->nattrs];
         o->name = dup_n(a->name, strlen(a->name));
-        if (!o->name)
+        if (!o->name) {
+            *failed = strlen(a->name) + 1;
             return -1;
+        }
         img->nattrs++;
         switch (a->type) {
         case EXR_ATTR_STRING:
             o->type = UMB_EXR_ATTR_STRING;
             if (a->string && a->string->str && a->string->length > 0)
-                o->s = dup_n(a->string->str, (size_t)a->string->length);
+                o->s = dup_n(a->string->str, *failed = (size_t)a->string->length);
             else
-                o->s = dup_n("", 0);
+                o->s = dup_n("", *failed = 0);
             break;
         case EXR_ATTR_FLOAT:
             o->type = UMB_EXR_ATTR_FLOAT;
@@ -235,26 +249,35 @@ static int read_attrs(exr_const_context_t ctxt, int part, umb_exr_image *img)
                 memcpy(img->chromaticities, v, sizeof v);
             }
             o->type = UMB_EXR_ATTR_STRING;
-            o->s = dup_n(a->type_name, strlen(a->type_name));
+            o->s = dup_n(a->type_name, *failed = strlen(a->type_name));
             break;
         }
-        if (o->type == UMB_EXR_ATTR_STRING && !o->s)
+        if (o->type == UMB_EXR_ATTR_STRING && !o->s) {
+            *failed += 1;
             return -1;
+        }
     }
     return 0;
 }
 
-/* Decodes every scanline chunk of the part into the (already allocated) channel arrays. */
-static exr_result_t decode_part(exr_const_context_t ctxt, int part, const exr_attr_box2i_t *dw,
-                                umb_exr_image *img, int *bad_y)
+/* The widest part whose chunks can be decoded with no int32 overflow. The library takes a
+ * channel's line stride as int32 and offsets within a chunk as int, so one chunk of one channel
+ * as floats (4 x width x lines) and one chunk as stored (width x lines x bytes of a pixel, all
+ * channels) must both stay within INT32_MAX. */
+static int64_t max_decodable_width(int64_t lines, int64_t pixel_bytes)
 {
-    int32_t spc = 0;
-    exr_result_t rv = exr_get_scanlines_per_chunk(ctxt, part, &spc);
-    if (rv != EXR_ERR_SUCCESS)
-        return rv;
-    if (spc < 1)
-        return EXR_ERR_CORRUPT_CHUNK;
+    int64_t m = INT32_MAX / (4 * lines);
+    if (pixel_bytes > 0 && INT32_MAX / (lines * pixel_bytes) < m)
+        m = INT32_MAX / (lines * pixel_bytes);
+    return m;
+}
 
+/* Decodes every scanline chunk of the part (spc lines each, checked against the data window by
+ * the caller) into the (already allocated) channel arrays. */
+static exr_result_t decode_part(exr_const_context_t ctxt, int part, const exr_attr_box2i_t *dw,
+                                int32_t spc, umb_exr_image *img, int *bad_y)
+{
+    exr_result_t rv = EXR_ERR_SUCCESS;
     const size_t w = (size_t)img->width;
     exr_decode_pipeline_t dec = EXR_DECODE_PIPELINE_INITIALIZER;
     int initialized = 0;
@@ -283,8 +306,10 @@ static exr_result_t decode_part(exr_const_context_t ctxt, int part, const exr_at
         } else if ((rv = exr_decoding_update(ctxt, part, &cinfo, &dec))) {
             break;
         }
+        /* The chunk must lie inside the arrays: its lines, and its width for every channel. */
         int64_t row0 = (int64_t)cinfo.start_y - dw->min.y;
-        if (row0 < 0 || row0 + cinfo.height > img->height) {
+        if (cinfo.height < 1 || cinfo.height > spc || (int64_t)cinfo.width != img->width ||
+            row0 < 0 || row0 + cinfo.height > img->height) {
             rv = EXR_ERR_CORRUPT_CHUNK;
             break;
         }
@@ -294,12 +319,19 @@ static exr_result_t decode_part(exr_const_context_t ctxt, int part, const exr_at
                 ci->decode_to_ptr = NULL;   /* not ours (cannot happen): skipped by the library */
                 continue;
             }
+            if ((int64_t)ci->width != img->width || ci->height != cinfo.height ||
+                ci->x_samples != 1 || ci->y_samples != 1) {
+                rv = EXR_ERR_CORRUPT_CHUNK;
+                break;
+            }
             ci->user_data_type = EXR_PIXEL_FLOAT;   /* half and uint are converted on unpack */
             ci->user_bytes_per_element = 4;
             ci->user_pixel_stride = 4;
-            ci->user_line_stride = (int32_t)(4 * w);
+            ci->user_line_stride = (int32_t)(4 * w);   /* fits: max_decodable_width */
             ci->decode_to_ptr = (uint8_t *)(img->channels[map[k]].data + (size_t)row0 * w);
         }
+        if (rv != EXR_ERR_SUCCESS)
+            break;
         if (y == dw->min.y && (rv = exr_decoding_choose_default_routines(ctxt, part, &dec)))
             break;
         rv = exr_decoding_run(ctxt, part, &dec);
@@ -311,6 +343,16 @@ static exr_result_t decode_part(exr_const_context_t ctxt, int part, const exr_at
     }
     free(map);
     return rv;
+}
+
+/* "path: cannot read: out of memory (N bytes for what)": every failed allocation says which
+ * file and how much. */
+static void set_oom(char *err, size_t errlen, const char *path, size_t bytes, const char *what)
+{
+    char size[32], msg[256];
+    snprintf(msg, sizeof msg, "out of memory (%s for %s)",
+             umb_memory_format(bytes, size, sizeof size), what);
+    set_err(err, errlen, path, "cannot read", msg);
 }
 
 int umb_exr_read(const char *path, int part, umb_exr_image *img, char *err, size_t errlen)
@@ -325,7 +367,7 @@ int umb_exr_read(const char *path, int part, umb_exr_image *img, char *err, size
     if (open_exr(path, &rs, &ctxt, err, errlen))
         return -1;
 
-    char what[128];
+    char what[512], name[160];
     int count = 0;
     exr_result_t rv = exr_get_count(ctxt, &count);
     if (rv != EXR_ERR_SUCCESS) {
@@ -353,66 +395,133 @@ int umb_exr_read(const char *path, int part, umb_exr_image *img, char *err, size
     exr_attr_box2i_t dw;
     const exr_attr_chlist_t *chl = NULL;
     exr_compression_t comp;
+    int32_t spc = 0;
     if ((rv = exr_get_data_window(ctxt, part, &dw)) || (rv = exr_get_channels(ctxt, part, &chl)) ||
-        (rv = exr_get_compression(ctxt, part, &comp))) {
+        (rv = exr_get_compression(ctxt, part, &comp)) ||
+        (rv = exr_get_scanlines_per_chunk(ctxt, part, &spc))) {
         set_err(err, errlen, path, "cannot read", lib_msg(&rs, rv));
         goto fail;
     }
-    int64_t w = (int64_t)dw.max.x - dw.min.x + 1, h = (int64_t)dw.max.y - dw.min.y + 1;
-    if (w < 1 || h < 1 || w > INT32_MAX || h > INT32_MAX ||
-        (uint64_t)w * (uint64_t)h > SIZE_MAX / sizeof(float)) {
-        set_err(err, errlen, path, "cannot read", "unsupported data window");
+
+    /* Everything the header implies is checked here, before the first allocation. */
+    const int64_t w = (int64_t)dw.max.x - dw.min.x + 1, h = (int64_t)dw.max.y - dw.min.y + 1;
+    if (w < 1 || h < 1 || w > INT32_MAX || h > INT32_MAX) {
+        snprintf(what, sizeof what, "cannot read: its data window (%d, %d) - (%d, %d) is "
+                 "%lld x %lld pixels; width and height must be 1 to %d", dw.min.x, dw.min.y,
+                 dw.max.x, dw.max.y, (long long)w, (long long)h, INT32_MAX);
+        set_err(err, errlen, path, what, NULL);
         goto fail;
     }
+    if (spc < 1) {
+        set_err(err, errlen, path, "cannot read", "no scanlines per chunk for its compression");
+        goto fail;
+    }
+    const int nch = chl && chl->num_channels > 0 ? chl->num_channels : 0;
+    int64_t pixel_bytes = 0;   /* one pixel of all channels as stored */
+    for (int c = 0; c < nch; c++) {
+        const exr_attr_chlist_entry_t *e = &chl->entries[c];
+        umb_escape(name, sizeof name, e->name.str, e->name.length > 0 ? (size_t)e->name.length : 0);
+        if (e->x_sampling != 1 || e->y_sampling != 1) {
+            snprintf(what, sizeof what, "cannot read: channel \"%s\" is subsampled "
+                     "(not supported)", name);
+            set_err(err, errlen, path, what, NULL);
+            goto fail;
+        }
+        if (e->pixel_type != EXR_PIXEL_HALF && e->pixel_type != EXR_PIXEL_FLOAT &&
+            e->pixel_type != EXR_PIXEL_UINT) {
+            snprintf(what, sizeof what, "cannot read: channel \"%s\" has pixel type %d (allowed: "
+                     "half, float, uint)", name, (int)e->pixel_type);
+            set_err(err, errlen, path, what, NULL);
+            goto fail;
+        }
+        pixel_bytes += e->pixel_type == EXR_PIXEL_HALF ? 2 : 4;
+    }
+    const int64_t lines = spc < h ? spc : h;   /* lines of a full chunk */
+    const int64_t wmax = max_decodable_width(lines, pixel_bytes);
+    if (nch > 0 && w > wmax) {
+        snprintf(what, sizeof what, "cannot read: its data window is %lld x %lld pixels; with "
+                 "%d channel%s in chunks of %lld line%s at most %lld pixels wide can be decoded",
+                 (long long)w, (long long)h, nch, nch == 1 ? "" : "s", (long long)lines,
+                 lines == 1 ? "" : "s", (long long)wmax);
+        set_err(err, errlen, path, what, NULL);
+        goto fail;
+    }
+    /* The float arrays, plus the library's packed and unpacked buffers of one chunk. */
+    size_t plane = 0, planes = 0, chunk = 0, need = 0;
+    if (umb_size_mul((size_t)w, (size_t)h, &plane) || umb_size_mul(plane, sizeof(float), &plane) ||
+        umb_size_mul(plane, (size_t)nch, &planes) ||
+        umb_size_mul((size_t)w, (size_t)lines, &chunk) ||
+        umb_size_mul(chunk, (size_t)pixel_bytes, &chunk) ||
+        umb_size_muladd(chunk, 2, planes, &need))
+        need = SIZE_MAX;
+    snprintf(what, sizeof what, "reading %d channel%s of %lldx%lld", nch, nch == 1 ? "" : "s",
+             (long long)w, (long long)h);
+    if (nch > 0 && umb_memory_check(need, path, what, err, errlen) != 0)
+        goto fail;
+
     img->width = (int)w;
     img->height = (int)h;
     img->compression = map_compression(comp);
 
     const char *pname = NULL;
     if (exr_get_name(ctxt, part, &pname) == EXR_ERR_SUCCESS && pname &&
-        !(img->part_name = dup_n(pname, strlen(pname))))
-        goto oom;
+        !(img->part_name = dup_n(pname, strlen(pname)))) {
+        set_oom(err, errlen, path, strlen(pname) + 1, "its part name");
+        goto fail;
+    }
 
-    if (chl && chl->num_channels > 0) {
-        img->channels = calloc((size_t)chl->num_channels, sizeof *img->channels);
-        if (!img->channels)
-            goto oom;
-        for (int c = 0; c < chl->num_channels; c++) {
+    if (nch > 0) {
+        img->channels = calloc((size_t)nch, sizeof *img->channels);
+        if (!img->channels) {
+            set_oom(err, errlen, path, (size_t)nch * sizeof *img->channels, "its channel list");
+            goto fail;
+        }
+        for (int c = 0; c < nch; c++) {
             const exr_attr_chlist_entry_t *e = &chl->entries[c];
-            if (e->x_sampling != 1 || e->y_sampling != 1) {
-                snprintf(what, sizeof what, "cannot read: channel \"%.40s\" is subsampled "
-                         "(not supported)", e->name.str);
-                set_err(err, errlen, path, what, NULL);
+            umb_exr_read_channel *o = &img->channels[c];
+            const size_t nlen = e->name.length > 0 ? (size_t)e->name.length : 0;
+            o->name = dup_n(e->name.str, nlen);
+            if (!o->name) {
+                set_oom(err, errlen, path, nlen + 1, "a channel name");
                 goto fail;
             }
-            umb_exr_read_channel *o = &img->channels[c];
-            o->name = dup_n(e->name.str, (size_t)e->name.length);
-            if (!o->name)
-                goto oom;
             img->nchannels++;
             o->stored_half = e->pixel_type == EXR_PIXEL_HALF;
             /* calloc: pixels of chunks the file lacks would otherwise be uninitialised */
-            o->data = calloc((size_t)w * (size_t)h, sizeof(float));
-            if (!o->data)
-                goto oom;
+            o->data = calloc(plane / sizeof(float), sizeof(float));
+            if (!o->data) {
+                umb_escape(name, sizeof name, o->name, nlen);
+                snprintf(what, sizeof what, "channel \"%s\"", name);
+                set_oom(err, errlen, path, plane, what);
+                goto fail;
+            }
         }
     }
-    if (read_attrs(ctxt, part, img))
-        goto oom;
+    size_t attr_bytes = 0;
+    if (read_attrs(ctxt, part, img, &attr_bytes)) {
+        set_oom(err, errlen, path, attr_bytes, "its attributes");
+        goto fail;
+    }
 
     if (img->nchannels > 0) {
         int bad_y = 0;
-        if ((rv = decode_part(ctxt, part, &dw, img, &bad_y))) {
+        rs.msg[0] = '\0';
+        if ((rv = decode_part(ctxt, part, &dw, spc, img, &bad_y))) {
             snprintf(what, sizeof what, "cannot read scanlines at y=%d", bad_y);
-            set_err(err, errlen, path, what, lib_msg(&rs, rv));
+            if (rv == EXR_ERR_OUT_OF_MEMORY && !rs.io_errno && !rs.msg[0]) {
+                char msg[128], size[32];
+                snprintf(msg, sizeof msg, "out of memory (%s for the buffers of a chunk)",
+                         umb_memory_format(chunk, size, sizeof size));
+                set_err(err, errlen, path, what, msg);
+            } else {
+                set_err(err, errlen, path, what, lib_msg(&rs, rv));
+            }
             goto fail;
         }
     }
     close_exr(&rs, &ctxt);
     return 0;
 
-oom:
-    set_err(err, errlen, path, "cannot read", strerror(ENOMEM));
 fail:
     close_exr(&rs, &ctxt);
     umb_exr_image_free(img);
