@@ -42,7 +42,7 @@ char *umb_escape(char *out, size_t n, const char *in, size_t len)
     if (!out || n == 0)
         return out;
     if (!in)
-        in = "";
+        in = "", len = 0;   /* no text: nothing to read, whatever len says */
     if (len == (size_t)-1)
         len = strlen(in);
     const unsigned char *s = (const unsigned char *)in;

@@ -99,9 +99,10 @@ char *umb_memory_format(uint64_t bytes, char *buf, size_t n)
     }
     double v = (double)bytes / 1024.0;
     int u = 0;
-    while (v >= 1024.0 && u < 5)
+    /* thresholds where the printed figure rounds up: 1023.7 KiB is "1.0 MiB", not "1024 KiB" */
+    while (v >= 1023.5 && u < 5)
         v /= 1024.0, u++;
-    snprintf(buf, n, v < 10.0 ? "%.1f %s" : "%.0f %s", v, unit[u]);
+    snprintf(buf, n, v < 9.95 ? "%.1f %s" : "%.0f %s", v, unit[u]);
     return buf;
 }
 
