@@ -144,7 +144,7 @@ static void wide_bound_is_exact(void)
     setenv("UMBRA_MEMORY_LIMIT", "1M", 1);
     const char *path = file("bound.exr");
     write_spec(path, 178956970, 2, HOSTILE_ZIP, 3, 1);
-    CHECK_HAS(refusal(path), "needs 8.0 GiB of memory");
+    CHECK_HAS(refusal(path), "needs 10 GiB of memory");
     write_spec(path, 178956971, 2, HOSTILE_ZIP, 3, 1);
     CHECK_HAS(refusal(path), "at most 178956970 pixels wide");
     /* full 16-line chunks: 4 x width x 16 must fit int32 for float arrays */
@@ -182,9 +182,9 @@ static void memory_limit_refuses_with_the_size(void)
                    "1.0 GiB available (set UMBRA_MEMORY_LIMIT");
 
     const char *small = file("small.exr");
-    write_spec(small, 1024, 512, HOSTILE_ZIP, 3, 1);   /* 6 MiB + 192 KiB of chunk buffers */
+    write_spec(small, 1024, 512, HOSTILE_ZIP, 3, 1);   /* 6 MiB + 288 KiB of chunk buffers */
     setenv("UMBRA_MEMORY_LIMIT", "6M", 1);
-    CHECK_HAS(refusal(small), "needs 6.2 MiB of memory, more than the 6.0 MiB available");
+    CHECK_HAS(refusal(small), "needs 6.3 MiB of memory, more than the 6.0 MiB available");
     setenv("UMBRA_MEMORY_LIMIT", "7M", 1);
     err = refusal(small);
     CHECK(strstr(err, "memory") == NULL);

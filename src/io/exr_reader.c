@@ -440,19 +440,21 @@ int umb_exr_read(const char *path, int part, umb_exr_image *img, char *err, size
     const int64_t wmax = max_decodable_width(lines, pixel_bytes);
     if (nch > 0 && w > wmax) {
         snprintf(what, sizeof what, "cannot read: its data window is %lld x %lld pixels; with "
-                 "%d channel%s in chunks of %lld line%s at most %lld pixels wide can be decoded",
+                 "%d channel%s in chunks of %lld line%s at most %lld pixels wide can be decoded "
+                 "(a chunk must stay under 2 GiB)",
                  (long long)w, (long long)h, nch, nch == 1 ? "" : "s", (long long)lines,
                  lines == 1 ? "" : "s", (long long)wmax);
         set_err(err, errlen, path, what, NULL);
         goto fail;
     }
-    /* The float arrays, plus the library's packed and unpacked buffers of one chunk. */
+    /* The float arrays, plus the library's buffers for one chunk: packed (at most the unpacked
+     * size: the library checks), unpacked, and its decompression scratch. */
     size_t plane = 0, planes = 0, chunk = 0, need = 0;
     if (umb_size_mul((size_t)w, (size_t)h, &plane) || umb_size_mul(plane, sizeof(float), &plane) ||
         umb_size_mul(plane, (size_t)nch, &planes) ||
         umb_size_mul((size_t)w, (size_t)lines, &chunk) ||
         umb_size_mul(chunk, (size_t)pixel_bytes, &chunk) ||
-        umb_size_muladd(chunk, 2, planes, &need))
+        umb_size_muladd(chunk, 3, planes, &need))
         need = SIZE_MAX;
     snprintf(what, sizeof what, "reading %d channel%s of %lldx%lld", nch, nch == 1 ? "" : "s",
              (long long)w, (long long)h);
