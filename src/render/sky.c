@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "io/escape.h"
 #include "io/exr.h"
 #include "physics/cie1931.h"
 #include "physics/constants.h"
@@ -897,9 +898,11 @@ static int load_map(umb_sky *sky, const char *path, char *err, size_t errlen)
     if (!ch[0] || !ch[1] || !ch[2]) {
         char have[256] = "";
         size_t len = 0;
-        for (int i = 0; i < img.nchannels && len + 2 < sizeof have; i++)
-            len += (size_t)snprintf(have + len, sizeof have - len, "%s%s", i ? ", " : "",
-                                    img.channels[i].name);
+        for (int i = 0; i < img.nchannels && len + 2 < sizeof have; i++) {
+            char name[128];   /* the file's text: escaped before it reaches a terminal */
+            umb_escape(name, sizeof name, img.channels[i].name, (size_t)-1);
+            len += (size_t)snprintf(have + len, sizeof have - len, "%s%s", i ? ", " : "", name);
+        }
         if (err && errlen)
             snprintf(err, errlen, "sky.map: %s has no R, G, B channels (it has: %s)", path,
                      img.nchannels ? have : "none");
