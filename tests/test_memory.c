@@ -34,7 +34,7 @@ static void limit_syntax(void)
     CHECK(limit_with("0") == 0u);
     CHECK(limit_with("1e30") == UINT64_MAX);   /* saturates, does not wrap */
 
-    /* Garbage is not a limit: the default (free memory, rlimits) applies as if unset. Free
+    /* Garbage is not a limit (umb_memory_check refuses it): the default applies here. Free
      * memory moves between two calls, hence the tolerance. */
     unsetenv(UMB_MEMORY_ENV);
     const uint64_t def = umb_memory_limit();
@@ -73,6 +73,11 @@ static void check_boundary_and_message(void)
     CHECK(strlen(tiny) == sizeof tiny - 1);
     setenv(UMB_MEMORY_ENV, "1e30", 1);
     CHECK(umb_memory_check(UINT64_MAX, "x", "y", err, sizeof err) == 0);
+    /* a mistyped limit is refused, whatever the need, and its text is escaped */
+    setenv(UMB_MEMORY_ENV, "lots\x1b", 1);
+    CHECK(umb_memory_check(1, "x", "y", err, sizeof err) == -1);
+    CHECK(strcmp(err, "UMBRA_MEMORY_LIMIT='lots\\x1b' is not allowed (bytes with an optional "
+                      "binary suffix K, M, G or T, e.g. 48G)") == 0);
     unsetenv(UMB_MEMORY_ENV);
 }
 

@@ -1,6 +1,8 @@
 /* memory.c - see memory.h. */
 #include "io/memory.h"
 
+#include "io/escape.h"
+
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -109,6 +111,19 @@ char *umb_memory_format(uint64_t bytes, char *buf, size_t n)
 int umb_memory_check(uint64_t need, const char *subject, const char *what, char *err,
                      size_t errlen)
 {
+    /* A limit the user set but mistyped is refused, not silently replaced by the default. */
+    const char *env = getenv(UMB_MEMORY_ENV);
+    uint64_t v;
+    if (env && *env && parse_bytes(env, &v) != 0) {
+        if (err && errlen) {
+            char shown[64];
+            umb_escape(shown, sizeof shown, env, (size_t)-1);
+            snprintf(err, errlen,
+                     UMB_MEMORY_ENV "='%s' is not allowed (bytes with an optional binary suffix "
+                     "K, M, G or T, e.g. 48G)", shown);
+        }
+        return -1;
+    }
     const uint64_t lim = umb_memory_limit();
     if (need <= lim)
         return 0;

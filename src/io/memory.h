@@ -18,12 +18,14 @@
 
 /* Bytes this process may still allocate: UMBRA_MEMORY_LIMIT when set and valid, otherwise the
  * smaller of what the machine has free (MemAvailable + SwapFree of /proc/meminfo) and what the
- * address-space and data rlimits leave. UINT64_MAX when nothing is known. */
+ * address-space and data rlimits leave (an invalid UMBRA_MEMORY_LIMIT counts as unset here;
+ * umb_memory_check refuses it). UINT64_MAX when nothing is known. */
 uint64_t umb_memory_limit(void);
 
 /* 0 when need bytes fit under umb_memory_limit(); otherwise -1 with one line in err:
  * "<subject>: <what> needs 9.6 GiB of memory, more than the 3.1 GiB available (set
- * UMBRA_MEMORY_LIMIT to raise the limit)". subject is a file name or a scene key. */
+ * UMBRA_MEMORY_LIMIT to change the limit)". subject is a file name or a scene key. A set but
+ * invalid UMBRA_MEMORY_LIMIT is refused too (-1, a line saying what is allowed). */
 int umb_memory_check(uint64_t need, const char *subject, const char *what, char *err,
                      size_t errlen);
 
