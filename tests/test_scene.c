@@ -501,8 +501,10 @@ static void test_structure_errors(void)
                "model, distance, fov");
     EXPECT_ERR("camera:\n  - fov\n", NOSETS, "x.yaml:2:", "camera: a sequence is not a mapping");
     EXPECT_ERR("? [a, b]\n: 1\n", NOSETS, "x.yaml:1:", "mapping keys");
-    /* A quoted newline must not break the message over two lines (checked in EXPECT_ERR). */
-    EXPECT_ERR("camera:\n  model: \"a\\nb\"\n", NOSETS, "x.yaml:2:", "camera.model", "'a?b'");
+    /* A quoted newline must not break the message over two lines (checked in EXPECT_ERR): it
+     * is shown escaped. */
+    EXPECT_ERR("camera:\n  model: \"a\\nb\"\n", NOSETS, "x.yaml:2:", "camera.model",
+               "'a\\x0ab'");
 }
 
 static void test_sets(void)

@@ -12,6 +12,7 @@
 
 #include "scene/scene.h"
 
+#include "io/escape.h"
 #include "physics/isco.h"
 #include "physics/kerr.h"
 #include "render/aov.h"
@@ -248,24 +249,6 @@ static int in_section(const key_spec *k, const char *section)
     return strlen(section) == n && !strncmp(k->key, section, n);
 }
 
-static int is_section(const char *name)
-{
-    for (size_t i = 0; i < NKEYS; i++)
-        if (in_section(&schema[i], name))
-            return 1;
-    return 0;
-}
-
-/* 1 if some key lies below the dotted prefix (output.spectral -> output.spectral.bins). */
-static int is_subsection(const char *prefix)
-{
-    const size_t n = strlen(prefix);
-    for (size_t i = 0; i < NKEYS; i++)
-        if (!strncmp(schema[i].key, prefix, n) && schema[i].key[n] == '.')
-            return 1;
-    return 0;
-}
-
 static int find_key(const char *section, const char *name)
 {
     for (size_t i = 0; i < NKEYS; i++)
@@ -280,6 +263,39 @@ static int key_index(const char *dotted)
         if (!strcmp(schema[i].key, dotted))
             return (int)i;
     return -1;
+}
+
+/* What path.key names in the schema (path "" for the root): 2 a key, 1 a section or
+ * sub-mapping holding keys, 0 nothing. Works on the parts, so a key of any length is fine. */
+static int schema_kind(const char *path, const char *key)
+{
+    const size_t pl = strlen(path), kl = strlen(key);
+    int kind = 0;
+    for (size_t i = 0; i < NKEYS && kind < 2; i++) {
+        const char *k = schema[i].key;
+        if (pl && (strncmp(k, path, pl) || k[pl] != '.'))
+            continue;
+        const char *rest = pl ? k + pl + 1 : k;
+        if (strncmp(rest, key, kl))
+            continue;
+        if (rest[kl] == '\0')
+            kind = 2;
+        else if (rest[kl] == '.')
+            kind = 1;
+    }
+    return kind;
+}
+
+/* 1 where the schema expects a mapping of keys: the root, a section, a sub-mapping. */
+static int schema_container(const char *path)
+{
+    const size_t pl = strlen(path);
+    if (!pl)
+        return 1;
+    for (size_t i = 0; i < NKEYS; i++)
+        if (!strncmp(schema[i].key, path, pl) && schema[i].key[pl] == '.')
+            return 1;
+    return 0;
 }
 
 /* Appends s to buf (always NUL-terminated, truncating). */
@@ -392,6 +408,34 @@ static int failat(const ctx *c, int origin, int line, const char *fmt, ...)
     return -1;
 }
 
+/* umb_ykey_check_fn: refuses a key the schema does not know, in a mapping where the schema
+ * expects keys (elsewhere, under a leaf key, the converters say what is wrong). Also used by
+ * collect() for keys grafted by --set, so both give the same message. */
+static int schema_key_check(void *unused, const char *path, const char *key, char *err,
+                            size_t errlen)
+{
+    (void)unused;
+    if (!schema_container(path) || schema_kind(path, key))
+        return 0;
+    char list[512];
+    if (!*path)
+        snprintf(err, errlen, "unknown key '%s' (known sections: %s)", key,
+                 list_sections(list, sizeof list));
+    else
+        snprintf(err, errlen, "unknown key '%s.%s' (known keys in %s: %s)", path, key, path,
+                 list_keys(path, list, sizeof list));
+    return -1;
+}
+
+/* failat() with schema_key_check's message for an entry at path. */
+static int check_entry(const ctx *c, const char *path, const umb_yentry *e)
+{
+    char msg[1024];
+    if (schema_key_check(NULL, path, e->key, msg, sizeof msg))
+        return failat(c, e->origin, e->line, "%s", msg);
+    return 0;
+}
+
 #define SHOW_MAX 64
 
 /* A scalar as typed, cut short if long; for "X is out of range". */
@@ -430,12 +474,13 @@ static int out_of_range(const ctx *c, const key_spec *k, const umb_ynode *n)
                   raw(n, v, sizeof v), allowed_text(k, a, sizeof a));
 }
 
-/* Control characters in user text (a quoted "\n", a file name) must not break the one line. */
-static void one_line(char *s)
+/* Every message quotes the file's (or --set's) text: keys, values, libyaml's words about it, the
+ * file name. Escaped once, whole, at the end (io/escape.h): a control byte such as ESC cannot
+ * drive the terminal, a quoted "\n" cannot break the one line, non-UTF-8 shows as \xNN. */
+static void one_line(char *err, size_t errlen)
 {
-    for (; s && *s; s++)
-        if ((unsigned char)*s < 0x20 || *s == 0x7f)
-            *s = '?';
+    if (err && errlen)
+        umb_escape_inplace(err, errlen);
 }
 
 /* ------------------------------------------------------------------------------------------ */
@@ -817,7 +862,8 @@ static int parse_file(const ctx *c, const char *text, size_t len, umb_ynode **ro
     int line;
     if (!text)
         return 0;
-    if (umb_ytree_parse(text, len, ORIGIN_FILE, root, &line, msg, sizeof msg))
+    if (umb_ytree_parse_checked(text, len, ORIGIN_FILE, schema_key_check, NULL, root, &line,
+                                msg, sizeof msg))
         return failat(c, ORIGIN_FILE, line, "%s", msg);
     return 0;
 }
@@ -948,9 +994,8 @@ static int collect(const ctx *c, const umb_ynode *root, const umb_ynode *found[]
     char list[512], v[SHOW_MAX + 16];
     for (size_t i = 0; root && i < root->n; i++) {
         const umb_yentry *sec = &root->entries[i];
-        if (!is_section(sec->key))
-            return failat(c, sec->origin, sec->line, "unknown key '%s' (known sections: %s)",
-                          sec->key, list_sections(list, sizeof list));
+        if (check_entry(c, "", sec))
+            return -1;
         const umb_ynode *map = sec->value;
         if (umb_ynode_is_null(map))          /* `camera:` with every key commented out */
             continue;
@@ -960,18 +1005,16 @@ static int collect(const ctx *c, const umb_ynode *root, const umb_ynode *found[]
                           quoted(map, v, sizeof v), list_keys(sec->key, list, sizeof list));
         for (size_t j = 0; j < map->n; j++) {
             const umb_yentry *e = &map->entries[j];
+            if (check_entry(c, sec->key, e))
+                return -1;
             int k = find_key(sec->key, e->key);
             if (k >= 0) {
                 found[k] = e->value;
                 continue;
             }
+            /* A sub-mapping such as output.spectral: {bins, min, max} (a schema name: short). */
             char sub[128];
             snprintf(sub, sizeof sub, "%s.%s", sec->key, e->key);
-            if (!is_subsection(sub))
-                return failat(c, e->origin, e->line,
-                              "unknown key '%s.%s' (known keys in %s: %s)", sec->key, e->key,
-                              sec->key, list_keys(sec->key, list, sizeof list));
-            /* A sub-mapping such as output.spectral: {bins, min, max}. */
             const umb_ynode *m2 = e->value;
             if (umb_ynode_is_null(m2))
                 continue;
@@ -981,14 +1024,13 @@ static int collect(const ctx *c, const umb_ynode *root, const umb_ynode *found[]
                               quoted(m2, v, sizeof v), list_keys(sub, list, sizeof list));
             for (size_t q = 0; q < m2->n; q++) {
                 const umb_yentry *e2 = &m2->entries[q];
+                if (check_entry(c, sub, e2))
+                    return -1;
                 char full[192];
                 snprintf(full, sizeof full, "%s.%s", sub, e2->key);
                 const int k2 = key_index(full);
-                if (k2 < 0)
-                    return failat(c, e2->origin, e2->line,
-                                  "unknown key '%s' (known keys in %s: %s)", full, sub,
-                                  list_keys(sub, list, sizeof list));
-                found[k2] = e2->value;
+                if (k2 >= 0)
+                    found[k2] = e2->value;
             }
         }
     }
@@ -1019,7 +1061,7 @@ static int load_text(const char *text, size_t len, const char *name, const char 
     if (rc) {
         umb_scene_free(&s);
         memset(out, 0, sizeof *out);
-        one_line(err && errlen ? err : NULL);
+        one_line(err, errlen);
         return -1;
     }
     *out = s;
@@ -1083,7 +1125,7 @@ int umb_scene_load(const char *path, const char *const *sets, int nsets, umb_sce
         if (strerror_r(e, why, sizeof why))
             snprintf(why, sizeof why, "error %d", e);
         snprintf(err, errlen, "%s: cannot read scene file: %s", path, why);
-        one_line(err && errlen ? err : NULL);
+        one_line(err, errlen);
         memset(scene, 0, sizeof *scene);
         return -1;
     }

@@ -2,6 +2,7 @@
 #include "scene/yaml_tree.h"
 
 #include <stdarg.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -17,6 +18,11 @@ typedef struct {
     char *err;
     size_t errlen;
     char path[256];            /* dotted path of the mapping being built, for messages */
+    int path_cut;              /* > 0 while path was too long to hold (no check then) */
+    int in_sequence;           /* > 0 inside a sequence: keys there have no dotted path */
+    size_t nodes;              /* nodes made so far (UMB_YTREE_MAX_NODES) */
+    umb_ykey_check_fn check;
+    void *check_ctx;
 } builder;
 
 static char *dup_text(const char *s, size_t len)
@@ -107,6 +113,7 @@ void umb_ynode_free(umb_ynode *node)
         }
     }
     free(node->entries);
+    free(node->index);
     free(node->items);
     free(node->text);
     free(node);
@@ -121,14 +128,60 @@ int umb_ynode_is_null(const umb_ynode *node)
            !strcmp(t, "NULL");
 }
 
+/*
+ * Key index: open addressing with linear probing, at most half full. The hash is FNV-1a keyed
+ * with a per-process value (the address of a static, randomised by ASLR) and finished with
+ * splitmix64's mixer, so a file cannot be written to make its keys collide.
+ */
+static uint64_t key_hash(const char *key)
+{
+    static const char anchor = 0;
+    uint64_t h = 0xcbf29ce484222325ull ^ (uint64_t)(uintptr_t)&anchor;
+    for (const unsigned char *p = (const unsigned char *)key; *p; p++)
+        h = (h ^ *p) * 0x100000001b3ull;
+    h ^= h >> 30;
+    h *= 0xbf58476d1ce4e5b9ull;
+    h ^= h >> 27;
+    h *= 0x94d049bb133111ebull;
+    return h ^ (h >> 31);
+}
+
+/* Slot of key in map's index: the one holding it, or the empty one where it would go. */
+static size_t index_slot(const umb_ynode *map, const char *key)
+{
+    const size_t mask = map->index_cap - 1;
+    for (size_t s = (size_t)key_hash(key) & mask;; s = (s + 1) & mask) {
+        const size_t e = map->index[s];
+        if (!e || !strcmp(map->entries[e - 1].key, key))
+            return s;
+    }
+}
+
+/* Makes the index hold entries 0..n-1 plus room for one more at most half full. */
+static int index_reserve(umb_ynode *map, size_t n)
+{
+    if (2 * (n + 1) <= map->index_cap)
+        return 0;
+    size_t cap = map->index_cap ? 2 * map->index_cap : 16;
+    while (2 * (n + 1) > cap)
+        cap *= 2;
+    size_t *idx = calloc(cap, sizeof *idx);
+    if (!idx)
+        return -1;
+    free(map->index);
+    map->index = idx;
+    map->index_cap = cap;
+    for (size_t i = 0; i < n; i++)
+        map->index[index_slot(map, map->entries[i].key)] = i + 1;
+    return 0;
+}
+
 umb_yentry *umb_ynode_find(const umb_ynode *map, const char *key)
 {
-    if (!map || map->kind != UMB_YNODE_MAPPING)
+    if (!map || map->kind != UMB_YNODE_MAPPING || !map->n || !map->index)
         return NULL;
-    for (size_t i = 0; i < map->n; i++)
-        if (!strcmp(map->entries[i].key, key))
-            return &map->entries[i];
-    return NULL;
+    const size_t e = map->index[index_slot(map, key)];
+    return e ? &map->entries[e - 1] : NULL;
 }
 
 /* Makes room for one more entry or item. */
@@ -156,7 +209,7 @@ static int grow(umb_ynode *n)
 static umb_yentry *append_entry(umb_ynode *map, char *key, umb_ynode *value, int line,
                                 int origin)
 {
-    if (grow(map)) {
+    if (grow(map) || index_reserve(map, map->n)) {
         free(key);
         umb_ynode_free(value);
         return NULL;
@@ -166,6 +219,7 @@ static umb_yentry *append_entry(umb_ynode *map, char *key, umb_ynode *value, int
     e->line = line;
     e->origin = origin;
     e->value = value;
+    map->index[index_slot(map, key)] = map->n;
     return e;
 }
 
@@ -190,6 +244,15 @@ umb_yentry *umb_ynode_put(umb_ynode *map, const char *key, umb_ynode *value, int
 
 static int build(builder *b, const yaml_event_t *ev, int depth, umb_ynode **out);
 
+/* Counts one more node against UMB_YTREE_MAX_NODES. */
+static int count_node(builder *b, int line)
+{
+    if (++b->nodes > UMB_YTREE_MAX_NODES)
+        return fail(b, line, "more than %d YAML values (a scene has a few dozen)",
+                    UMB_YTREE_MAX_NODES);
+    return 0;
+}
+
 static int build_scalar(builder *b, const yaml_event_t *ev, umb_ynode **out)
 {
     const char *v = (const char *)ev->data.scalar.value;
@@ -198,6 +261,8 @@ static int build_scalar(builder *b, const yaml_event_t *ev, umb_ynode **out)
     /* A "\0" escape would silently cut the C string short, so refuse it. */
     if (memchr(v, '\0', len))
         return fail(b, line, "scalar contains a NUL character");
+    if (count_node(b, line))
+        return -1;
     umb_ynode *n = new_node(UMB_YNODE_SCALAR, line, b->origin);
     if (!n || !(n->text = dup_text(v, len))) {
         free(n);
@@ -265,6 +330,13 @@ static int build_mapping(builder *b, umb_ynode *map, int depth)
         yaml_event_delete(&ev);
         if (rc)
             return -1;
+        /* The caller's schema refuses an unknown key here, before its value is even read. */
+        if (b->check && !b->in_sequence && !b->path_cut &&
+            b->check(b->check_ctx, b->path, key, b->err, b->errlen)) {
+            b->errline = line;
+            free(key);
+            return -1;
+        }
         const umb_yentry *dup = umb_ynode_find(map, key);
         if (dup) {
             fail(b, line, "duplicate key '%s%s%s' (first given at line %d)", b->path,
@@ -273,8 +345,10 @@ static int build_mapping(builder *b, umb_ynode *map, int depth)
             return -1;
         }
         /* Extend the dotted path for messages about nested duplicates, then restore it. */
-        size_t plen = strlen(b->path);
-        snprintf(b->path + plen, sizeof b->path - plen, "%s%s", plen ? "." : "", key);
+        const size_t plen = strlen(b->path);
+        const int cut = (size_t)snprintf(b->path + plen, sizeof b->path - plen, "%s%s",
+                                         plen ? "." : "", key) >= sizeof b->path - plen;
+        b->path_cut += cut;
         umb_ynode *value = NULL;
         rc = next_event(b, &ev);
         if (!rc) {
@@ -282,6 +356,7 @@ static int build_mapping(builder *b, umb_ynode *map, int depth)
             yaml_event_delete(&ev);
         }
         b->path[plen] = '\0';
+        b->path_cut -= cut;
         if (rc) {
             free(key);
             return -1;
@@ -296,10 +371,15 @@ static int build_collection(builder *b, umb_ynode_kind kind, int line, int depth
 {
     if (depth > MAX_DEPTH)
         return fail(b, line, "nesting deeper than %d levels", MAX_DEPTH);
+    if (count_node(b, line))
+        return -1;
     umb_ynode *n = new_node(kind, line, b->origin);
     if (!n)
         return fail(b, line, "out of memory");
-    int rc = kind == UMB_YNODE_MAPPING ? build_mapping(b, n, depth) : build_sequence(b, n, depth);
+    const int seq = kind == UMB_YNODE_SEQUENCE;
+    b->in_sequence += seq;
+    int rc = seq ? build_sequence(b, n, depth) : build_mapping(b, n, depth);
+    b->in_sequence -= seq;
     if (rc) {
         umb_ynode_free(n);
         return -1;
@@ -377,9 +457,18 @@ static int parse_stream(builder *b, umb_ynode **root)
 int umb_ytree_parse(const char *text, size_t len, int origin, umb_ynode **root, int *errline,
                     char *err, size_t errlen)
 {
+    return umb_ytree_parse_checked(text, len, origin, NULL, NULL, root, errline, err, errlen);
+}
+
+int umb_ytree_parse_checked(const char *text, size_t len, int origin, umb_ykey_check_fn check,
+                            void *check_ctx, umb_ynode **root, int *errline, char *err,
+                            size_t errlen)
+{
     builder b;
     memset(&b, 0, sizeof b);
     b.origin = origin;
+    b.check = check;
+    b.check_ctx = check_ctx;
     b.err = err;
     b.errlen = errlen;
     *root = NULL;
