@@ -25,3 +25,7 @@ endforeach()
 add_executable(umbra-exrcheck exrcheck.c)
 target_link_libraries(umbra-exrcheck PRIVATE umbra_io m)
 set_tests_properties(test_kerr test_kerr_render PROPERTIES LABELS "kerr;extreme")
+
+# Hostile scene text must be refused in seconds: the timeout is what a quadratic key check
+# (minutes for 300,000 keys) cannot meet.
+set_tests_properties(test_scene_hostile PROPERTIES TIMEOUT 20)

@@ -16,7 +16,7 @@ expect_refusal() {
   fi
   local msg; msg=$(cat "$T/stderr")
   for p in "${pats[@]}"; do
-    grep -q -- "$p" "$T/stderr" || { fail "$name: message lacks '$p': $msg"; return; }
+    grep -qF -- "$p" "$T/stderr" || { fail "$name: message lacks '$p': $msg"; return; }
   done
   [ "$(wc -l < "$T/stderr")" -le 2 ] || { fail "$name: more than one line: $msg"; return; }
   [ -e "$out" ] && { fail "$name: wrote $out"; return; }
@@ -50,12 +50,19 @@ expect_refusal "NaN" "camera.inclination" "nan" -- "$T/small.yaml" --set camera.
 expect_refusal "unknown AOV" "output.aovs" "bogus" -- "$T/small.yaml" --set 'output.aovs=[rmin,bogus]'
 expect_refusal "unknown method" "integrator.method" -- "$T/small.yaml" --set integrator.method=euler
 expect_refusal "soft disk with the closed form" "integrator.method" "analytic" "dopri5 or rk4" -- "$T/small.yaml" --set disk.thickness=0.1 --set integrator.method=analytic
-expect_refusal "negative thickness" "disk.thickness" "0 to 100" -- "$T/small.yaml" --set disk.thickness=-1
+expect_refusal "negative thickness" "disk.thickness" "disk.outer to 100 M" -- "$T/small.yaml" --set disk.thickness=-1
 expect_refusal "zero opacity" "disk.opacity" "> 0" -- "$T/small.yaml" --set disk.opacity=0
 expect_refusal "missing scene file" "nonexistent.yaml" -- "$T/nonexistent.yaml"
 expect_refusal "unwritable output directory" "no/such/dir" "cannot write" -- "$T/small.yaml" -o "$T/no/such/dir/x.exr"
 expect_refusal "bad --threads" "--threads" -- "$T/small.yaml" --threads zero
 expect_refusal "malformed --set" "--set" -- "$T/small.yaml" --set camera.distance
+
+# terminal escape sequences in the scene's text are shown escaped, never sent to the terminal
+scene_with esc.yaml "camera:" '  model: "\e]0;PWNED\a"'
+expect_refusal "escape sequence in a value" "esc.yaml:2" 'camera.model: '"'"'\x1b]0;PWNED\x07'"'"'' -- "$T/esc.yaml"
+grep -q $'[\x01-\x09\x0b-\x1f\x7f]' "$T/stderr" && fail "escape sequence in a value: raw control byte in the message"
+expect_refusal "escape sequence in --set" 'unknown key '"'"'camera.\x1b[2Jfov'"'"'' -- "$T/small.yaml" --set $'camera.\e[2Jfov=1'
+grep -q $'[\x01-\x09\x0b-\x1f\x7f]' "$T/stderr" && fail "escape sequence in --set: raw control byte in the message"
 
 # a killed render leaves nothing under the final name
 "$UMBRA_RENDER" "$T/small.yaml" --set image.width=2000 --set image.height=2000 --quiet &

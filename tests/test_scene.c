@@ -466,6 +466,32 @@ static void test_range_errors(void)
     }
 }
 
+/* Values that double precision cannot honour are refused, with the floor in the message;
+ * the floors themselves are accepted. (integrator.tolerance 1e-300 and disk.thickness 1e-300
+ * each made an 8 x 8 render run for a minute, all of it at the step caps.) */
+static void test_precision_floors(void)
+{
+    umb_scene s;
+    EXPECT_ERR(NULL, SETS("integrator.tolerance=1e-300"), "--set integrator.tolerance=1e-300",
+               "integrator.tolerance: 1e-300 is out of range", "allowed: 1e-15 to 0.1");
+    EXPECT_ERR(NULL, SETS("integrator.tolerance=9.9e-16"), "out of range");
+    if (!LOAD_OK(NULL, SETS("integrator.tolerance=1e-15"), &s)) {
+        CHECK_DBL(s.integrator.tolerance, UMB_TOLERANCE_MIN);
+        umb_scene_free(&s);
+    }
+    EXPECT_ERR("disk:\n  thickness: 1e-300\n", NOSETS, "x.yaml:2:",
+               "disk.thickness: 1e-300 is out of range",
+               "allowed: 0, or 2e-11 M = 1e-12 x disk.outer 20 to 100 M");
+    EXPECT_ERR(NULL, SETS("disk.outer=1e9", "disk.thickness=1e-4"), "--set disk.thickness=1e-4",
+               "0.001 M = 1e-12 x disk.outer 1000000000");
+    if (!LOAD_OK(NULL, SETS("disk.thickness=2e-11"), &s)) {
+        CHECK_DBL(s.disk.thickness, 2e-11);
+        umb_scene_free(&s);
+    }
+    if (!LOAD_OK(NULL, SETS("disk.thickness=0"), &s)) /* the plane: no floor */
+        umb_scene_free(&s);
+}
+
 static void test_unknown_keys(void)
 {
     EXPECT_MSG("camera:\n  fov: 40\n  foo: 1\n", NOSETS,
@@ -769,6 +795,7 @@ int main(void)
     test_missing_file();
     test_type_errors();
     test_range_errors();
+    test_precision_floors();
     test_unknown_keys();
     test_structure_errors();
     test_sets();

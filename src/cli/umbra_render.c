@@ -113,6 +113,10 @@ static void format_error(const umb_image *img, char *buf, size_t n)
     const umb_error_estimate *e = &img->error;
     size_t len = (size_t)snprintf(buf, n, "vs %s on %d pixels: %lld hit mismatches", e->reference,
                                   e->pixels, e->class_mismatch);
+    if (e->incomplete > 0 && len < n) /* those pixels are not in the figures below */
+        len += (size_t)snprintf(buf + len, n - len,
+                                "; estimate incomplete: %lld reference rays over their step "
+                                "budget", e->incomplete);
     const char *sep = ";";
     for (int ch = 0; ch < UMB_CH_COUNT && len < n; ch++) {
         if (!reported(img, ch))
@@ -166,8 +170,11 @@ static int write_stats(const char *path, const umb_scene *sc, const umb_image *i
     const umb_error_estimate *e = &img->error;
     if (e->pixels > 0) {
         fprintf(f, "  \"error_estimate\": {\n    \"reference\": \"%s\",\n    \"pixels\": %d,\n"
-                   "    \"hit_mismatches\": %lld,\n    \"seconds\": %.6f,\n    \"channels\": {",
+                   "    \"hit_mismatches\": %lld,\n    \"seconds\": %.6f,\n",
                 e->reference, e->pixels, e->class_mismatch, e->seconds);
+        /* Pixels whose reference ran out of its step budget are left out of the channels. */
+        fprintf(f, "    \"incomplete\": %lld,\n    \"status\": \"%s\",\n    \"channels\": {",
+                e->incomplete, e->incomplete > 0 ? "estimate incomplete" : "complete");
         int first = 1;
         for (int ch = 0; ch < UMB_CH_COUNT; ch++)
             if (reported(img, ch)) {

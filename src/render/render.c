@@ -2,6 +2,7 @@
 #include "render/render.h"
 
 #include <float.h>
+#include <limits.h>
 #include <math.h>
 #include <omp.h>
 #include <stdint.h>
@@ -9,6 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "io/memory.h"
 #include "physics/blackbody.h"
 #include "physics/colour.h"
 #include "physics/constants.h"
@@ -499,24 +501,29 @@ static uint64_t splitmix64(uint64_t x)
     return x ^ (x >> 31);
 }
 
+/* Pixels the error estimate re-traces: 1/128 of them, at least 64 (or all) and at most 4096, so
+ * its cost stays a few percent of the render. */
+static size_t estimate_pixels(size_t npix)
+{
+    const size_t n = npix / 128;
+    return n < 64 ? (npix < 64 ? npix : 64) : (n > 4096 ? 4096 : n);
+}
+
 /* Re-traces a seeded sample of pixel centres with a reference method; see umb_error_estimate.
- * The sample is 1/128 of the pixels, at least 64 (or all) and at most 4096, so its cost stays a
- * few percent of the render. */
-static void estimate_error(const render_ctx *c, umb_image *img)
+ * diff holds estimate_pixels(npix) * UMB_CH_COUNT doubles (allocated with the image). */
+static void estimate_error(const render_ctx *c, umb_image *img, double *diff)
 {
     umb_error_estimate *e = &img->error;
     memset(e, 0, sizeof *e);
     const size_t npix = (size_t)img->width * img->height;
-    size_t n = npix / 128;
-    n = n < 64 ? (npix < 64 ? npix : 64) : (n > 4096 ? 4096 : n);
+    const size_t n = estimate_pixels(npix);
     /* diff[ch * n + k]: sample k's difference, NAN where its hit class differs */
-    double *diff = malloc(n * UMB_CH_COUNT * sizeof *diff);
-    if (!diff)
-        return;
     const double t0 = omp_get_wtime();
     umb_trace_opts ref = c->centre_opts;
-    /* The reference is exact (the closed form) or two decades tighter than the render. */
-    const double tight = fmin(1e-13, 0.01 * c->centre_opts.tolerance);
+    /* The reference is exact (the closed form) or two decades tighter than the render, but
+     * never below what double precision reaches (UMB_TOLERANCE_MIN). */
+    const double tight =
+        fmax(UMB_TOLERANCE_MIN, fmin(1e-13, 0.01 * c->centre_opts.tolerance));
     if (c->cam.kerr || c->thick || ref.method == UMB_INTEGRATOR_ANALYTIC) {
         ref.method = UMB_INTEGRATOR_DOPRI5;
         ref.tolerance = tight;
@@ -525,10 +532,9 @@ static void estimate_error(const render_ctx *c, umb_image *img)
         ref.method = UMB_INTEGRATOR_ANALYTIC;
         snprintf(e->reference, sizeof e->reference, "analytic");
     }
-    ref.max_steps = 10000000;
-    long long mismatch = 0;
+    long long mismatch = 0, incomplete = 0;
     /* The sample depends only on k, so the estimate is the same for any thread count. */
-#pragma omp parallel for schedule(dynamic, 16) reduction(+ : mismatch)
+#pragma omp parallel for schedule(dynamic, 16) reduction(+ : mismatch, incomplete)
     for (size_t k = 0; k < n; k++) {
         const size_t i = n == npix ? k : (size_t)(splitmix64(0x756D627261ull + k) % npix);
         umb_camera_ray cr;
@@ -538,7 +544,20 @@ static void estimate_error(const render_ctx *c, umb_image *img)
         /* re-traced in double: the file's float32 values would hide errors below 1e-7 */
         double sky_w;
         render_ray(c, &cr, &c->centre_opts, NULL, &r0, rgba, &g0, &d0, &sky_w);
-        render_ray(c, &cr, &ref, NULL, &r1, rgba, &g1, &d1, &sky_w);
+        /* The reference's work is bounded by the render's own on the same ray (two decades
+         * tighter costs 100^(1/5) = 2.5 times the steps) and by integrator.max_steps. */
+        umb_trace_opts rk = ref;
+        const double budget =
+            fmin((double)UMB_ESTIMATE_STEP_FACTOR * (double)r0.steps + UMB_ESTIMATE_STEP_BASE,
+                 (double)UMB_ESTIMATE_STEP_FACTOR * (double)c->centre_opts.max_steps);
+        rk.max_steps = budget < (double)LONG_MAX ? (long)budget : LONG_MAX;
+        render_ray(c, &cr, &rk, NULL, &r1, rgba, &g1, &d1, &sky_w);
+        if (r1.hit == UMB_HIT_UNRESOLVED && r1.steps >= rk.max_steps) {
+            incomplete++;
+            for (int ch = 0; ch < UMB_CH_COUNT; ch++)
+                diff[ch * n + k] = NAN;
+            continue;
+        }
         if (r0.hit != r1.hit) {
             mismatch++;
             for (int ch = 0; ch < UMB_CH_COUNT; ch++)
@@ -555,6 +574,7 @@ static void estimate_error(const render_ctx *c, umb_image *img)
             diff[UMB_CH_TIME * n + k] = NAN;
     }
     e->class_mismatch = mismatch;
+    e->incomplete = incomplete;
     e->pixels = (int)n;
     for (int ch = 0; ch < UMB_CH_COUNT; ch++) {
         e->written[ch] = img->aov[ch] != NULL;
@@ -571,7 +591,6 @@ static void estimate_error(const render_ctx *c, umb_image *img)
         e->max[ch] = d[cnt - 1];
         e->median[ch] = cnt % 2 ? d[cnt / 2] : 0.5 * (d[cnt / 2 - 1] + d[cnt / 2]);
     }
-    free(diff);
     e->seconds = omp_get_wtime() - t0;
 }
 
@@ -597,32 +616,127 @@ void umb_image_free(umb_image *img)
     memset(img, 0, sizeof *img);
 }
 
+/* Scanlines the EXR writer holds at once (PIZ's chunk, the largest), packed and compressed. */
+#define EXR_CHUNK_LINES 32
+
+/* Adds count * each to *total; -1 (and *total = SIZE_MAX) when it does not fit. */
+static int add_bytes(size_t *total, size_t count, size_t each)
+{
+    size_t b;
+    if (umb_size_mul(count, each, &b) || __builtin_add_overflow(*total, b, total)) {
+        *total = SIZE_MAX;
+        return -1;
+    }
+    return 0;
+}
+
+static int aov_count(unsigned aovs)
+{
+    int n = 0;
+    for (int k = 0; k < UMB_CH_COUNT; k++)
+        n += (aovs & umb_aov_table[k].bit) != 0;
+    return n;
+}
+
+size_t umb_render_bytes(const umb_scene *sc)
+{
+    /* Keys' ranges: width, height <= 65536 and bins <= 1000 give at most 1.7e13 bytes, which
+     * a 64-bit size_t holds; the checks are for narrower ones. The render loop itself keeps
+     * its per-thread scratch on the stack (a pixel's samples), nothing on the heap. */
+    const size_t W = (size_t)sc->image.width, H = (size_t)sc->image.height;
+    const size_t bins = sc->output.spectral.bins > 0 ? (size_t)sc->output.spectral.bins : 0;
+    const size_t naov = (size_t)aov_count(sc->output.aovs);
+    size_t npix, planes, pixel_bytes, lines, total = 0;
+    if (umb_size_mul(W, H, &npix) || __builtin_add_overflow(4 + naov, bins, &planes) ||
+        umb_size_mul(planes, sizeof(float), &pixel_bytes) ||
+        umb_size_mul(W, EXR_CHUNK_LINES, &lines) ||
+        add_bytes(&total, npix, pixel_bytes) ||                      /* RGBA, AOVs, spectral */
+        add_bytes(&total, bins, 3 * sizeof(double)) ||               /* centres, Planck terms */
+        add_bytes(&total, naov ? estimate_pixels(npix) : 0,
+                  UMB_CH_COUNT * sizeof(double)) ||                  /* the error estimate */
+        add_bytes(&total, sc->disk.enabled && sc->disk.thickness > 0.0 ? 1 : 0,
+                  sizeof(umb_xyz_lut)) ||                            /* the soft disk's colours */
+        add_bytes(&total, lines, 2 * pixel_bytes))                   /* EXR chunks */
+        return SIZE_MAX;
+    return total;
+}
+
+/* "out of memory for <what> (<bytes>)" into err; returns -1. */
+static int out_of_memory(char *err, size_t errlen, const char *what, size_t bytes)
+{
+    char b[32];
+    snprintf(err, errlen, "out of memory for %s (%s)", what,
+             umb_memory_format((uint64_t)bytes, b, sizeof b));
+    return -1;
+}
+
+/* Allocates count floats, zeroed, adding the bytes asked for to *asked. */
+static float *alloc_plane(size_t count, size_t *asked)
+{
+    size_t b;
+    if (umb_size_mul(count, sizeof(float), &b))
+        return NULL;
+    *asked += b;
+    return calloc(count, sizeof(float));
+}
+
 int umb_render(const umb_scene *sc, int threads, umb_image *img, umb_progress_fn progress,
                void *ctx, char *err, size_t errlen)
 {
     memset(img, 0, sizeof *img);
     const int W = sc->image.width, H = sc->image.height, N = sc->image.samples;
     const size_t npix = (size_t)W * H;
+    /* Refused before anything is allocated: calloc would hand out the address space, and the
+     * render's writes would then run the machine out of memory half-way through. */
+    const size_t need = umb_render_bytes(sc);
+    {
+        char subject[128], what[128];
+        if (sc->output.spectral.bins > 0)
+            snprintf(subject, sizeof subject,
+                     "image.width x image.height x output.spectral.bins = %d x %d x %d", W, H,
+                     sc->output.spectral.bins);
+        else
+            snprintf(subject, sizeof subject, "image.width x image.height = %d x %d", W, H);
+        char aovs[32] = "";
+        const int naov = aov_count(sc->output.aovs);
+        if (naov)
+            snprintf(aovs, sizeof aovs, ", %d AOV channels", naov);
+        snprintf(what, sizeof what, "the render (RGBA%s%s)", aovs,
+                 sc->output.spectral.bins > 0 ? ", spectral planes" : "");
+        if (umb_memory_check(need == SIZE_MAX ? UINT64_MAX : (uint64_t)need, subject, what, err,
+                             errlen))
+            return -1;
+    }
     img->width = W;
     img->height = H;
     int fail = 0;
+    size_t asked = 0;
     for (int k = 0; k < 4; k++)
-        fail |= !(img->rgba[k] = calloc(npix, sizeof(float)));
+        fail |= !(img->rgba[k] = alloc_plane(npix, &asked));
     for (int k = 0; k < UMB_CH_COUNT; k++)
         if (sc->output.aovs & umb_aov_table[k].bit)
-            fail |= !(img->aov[k] = calloc(npix, sizeof(float)));
+            fail |= !(img->aov[k] = alloc_plane(npix, &asked));
     img->bins = sc->output.spectral.bins;
     if (img->bins > 0) {
-        fail |= !(img->spectral = calloc(npix * (size_t)img->bins, sizeof(float)));
+        size_t count = SIZE_MAX;
+        umb_size_mul(npix, (size_t)img->bins, &count);
+        fail |= !(img->spectral = alloc_plane(count, &asked));
         fail |= !(img->lambda = malloc((size_t)img->bins * sizeof(double)));
         const double lo = sc->output.spectral.min, hi = sc->output.spectral.max;
         for (int b = 0; !fail && b < img->bins; b++)
             img->lambda[b] = lo + (b + 0.5) * (hi - lo) / img->bins; /* bin centres */
     }
+    /* The error estimate's differences, taken now so that it cannot fail after the render. */
+    double *diff = NULL;
+    if (!fail && sc->output.aovs) {
+        asked += estimate_pixels(npix) * UMB_CH_COUNT * sizeof *diff;
+        fail |= !(diff = malloc(estimate_pixels(npix) * UMB_CH_COUNT * sizeof *diff));
+    }
     if (fail) {
         umb_image_free(img);
-        snprintf(err, errlen, "out of memory for a %d x %d image", W, H);
-        return -1;
+        char what[64];
+        snprintf(what, sizeof what, "a %d x %d image", W, H);
+        return out_of_memory(err, errlen, what, asked);
     }
 
     render_ctx c;
@@ -634,9 +748,11 @@ int umb_render(const umb_scene *sc, int threads, umb_image *img, umb_progress_fn
         if (!c.bin_ln_a || !c.bin_c2) {
             free(c.bin_ln_a);
             free(c.bin_c2);
+            free(diff);
             umb_image_free(img);
-            snprintf(err, errlen, "out of memory for %d spectral bins", img->bins);
-            return -1;
+            char what[64];
+            snprintf(what, sizeof what, "%d spectral bins", img->bins);
+            return out_of_memory(err, errlen, what, 2 * (size_t)img->bins * sizeof(double));
         }
         for (int b = 0; b < img->bins; b++)
             umb_planck_coefficients(img->lambda[b], &c.bin_ln_a[b], &c.bin_c2[b]);
@@ -656,6 +772,7 @@ int umb_render(const umb_scene *sc, int threads, umb_image *img, umb_progress_fn
         if (bad) {
             free(c.bin_ln_a);
             free(c.bin_c2);
+            free(diff);
             umb_image_free(img);
             snprintf(err, errlen, "disk edges %g..%g M are unusable for spin %g",
                      sc->disk.inner, sc->disk.outer, sc->spacetime.spin);
@@ -677,6 +794,7 @@ int umb_render(const umb_scene *sc, int threads, umb_image *img, umb_progress_fn
     if (umb_sky_init(&c.sky, &sp, err, errlen) != 0) {
         free(c.bin_ln_a);
         free(c.bin_c2);
+        free(diff);
         umb_image_free(img);
         return -1;
     }
@@ -695,6 +813,7 @@ int umb_render(const umb_scene *sc, int threads, umb_image *img, umb_progress_fn
             umb_sky_free(&c.sky);
             free(c.bin_ln_a);
             free(c.bin_c2);
+            free(diff);
             umb_image_free(img);
             return -1;
         }
@@ -724,9 +843,9 @@ int umb_render(const umb_scene *sc, int threads, umb_image *img, umb_progress_fn
             umb_sky_free(&c.sky);
             if (c.turbulent)
                 umb_turbulence_free(&c.turb);
+            free(diff);
             umb_image_free(img);
-            snprintf(err, errlen, "out of memory for the colour table");
-            return -1;
+            return out_of_memory(err, errlen, "the colour table", sizeof *c.xyz_lut);
         }
         umb_xyz_lut_init(c.xyz_lut);
     }
@@ -859,7 +978,8 @@ int umb_render(const umb_scene *sc, int threads, umb_image *img, umb_progress_fn
     for (int k = 0; k < 3; k++)
         img->sky_beams[k] = total.beams[k];
     if (c.aovs)
-        estimate_error(&c, img);
+        estimate_error(&c, img, diff);
+    free(diff);
     free(c.bin_ln_a);
     free(c.bin_c2);
     free(c.xyz_lut);

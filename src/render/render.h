@@ -19,12 +19,21 @@
 /* A render's own error estimate: a seeded sample of pixel-centre rays re-traced with a
  * reference method (the closed form, or dopri5 at 1e-13 when the render itself is closed-form),
  * and each written AOV compared (the reference is two decades tighter than the render when it
- * is not exact). Differences are over pixels whose hit class agrees; pixels whose
- * class differs are counted instead. */
+ * is not exact, and never tighter than UMB_TOLERANCE_MIN). Differences are over pixels whose
+ * hit class agrees; pixels whose class differs are counted instead. Each reference ray has a
+ * step budget, UMB_ESTIMATE_STEP_FACTOR times the steps of the render's own ray plus
+ * UMB_ESTIMATE_STEP_BASE, and at most UMB_ESTIMATE_STEP_FACTOR times integrator.max_steps: a
+ * pixel whose reference runs out of it is not compared but counted in incomplete, and the
+ * estimate is then incomplete (reported as such). */
+#define UMB_ESTIMATE_STEP_FACTOR 16
+#define UMB_ESTIMATE_STEP_BASE 10000
+
 typedef struct {
     int pixels;                   /* pixels re-traced (0: no estimate) */
     char reference[32];           /* the reference method, e.g. "analytic", "dopri5 1e-13" */
     long long class_mismatch;     /* sampled pixels whose physics.hit differs */
+    long long incomplete;         /* sampled pixels whose reference ran out of its step budget
+                                     (not compared; > 0: the estimate is incomplete) */
     int written[UMB_CH_COUNT];    /* 1 for the channels the render wrote */
     double max[UMB_CH_COUNT];     /* largest |render - reference| per channel (-1: no pixel) */
     double median[UMB_CH_COUNT];  /* median |render - reference| per channel */
@@ -58,8 +67,14 @@ typedef struct {
 
 typedef void (*umb_progress_fn)(void *ctx, int rows_done, int rows_total, double seconds);
 
+/* Bytes umb_render will allocate for sc, estimated before anything is (every buffer sized by
+ * the image: RGBA, the requested AOVs, the spectral planes, the error estimate's, the EXR
+ * writer's chunk buffers), overflow-checked: SIZE_MAX when the product does not fit. */
+size_t umb_render_bytes(const umb_scene *sc);
+
 /* Renders sc into img (allocating its buffers). threads <= 0: OpenMP's default.
- * Returns 0, or non-zero with err set (allocation failure). */
+ * Returns 0, or non-zero with err set: the estimate (umb_render_bytes) exceeds the memory limit
+ * (io/memory.h), or an allocation failed; both messages name the size. */
 int umb_render(const umb_scene *sc, int threads, umb_image *img, umb_progress_fn progress,
                void *ctx, char *err, size_t errlen);
 

@@ -147,7 +147,9 @@ static const key_spec schema[] = {
                 "of scene time (the original design used 36)",
      .bounds = LO_EXC | HI_INC, .lo = 0, .hi = 1e9, AT(disk.turbulence_cycle)},
 
-    {.key = "disk.thickness", .type = T_FLOAT, .def = "0", .allowed = "0 to 100 M",
+    {.key = "disk.thickness", .type = T_FLOAT, .def = "0",
+     .allowed = "0, or 1e-12 x disk.outer to 100 M (thinner than that, the slab is below the "
+                "rounding of the ray's height)",
      .meaning = "Gaussian scale height H of a soft disk, in M: emission and absorption through "
                 "the slab, so its images add up (docs/thickness.md); 0 is the opaque plane",
      .bounds = LO_INC | HI_INC, .lo = 0, .hi = 100, AT(disk.thickness)},
@@ -162,9 +164,10 @@ static const key_spec schema[] = {
                 "the baseline), or analytic (closed-form Schwarzschild orbit)",
      AT(integrator.method)},
     {.key = "integrator.tolerance", .type = T_FLOAT, .def = "1e-11",
-     .allowed = "0 < tolerance <= 0.1",
+     .allowed = "1e-15 to 0.1 (smaller is below the rounding of a step in double "
+                "precision)",
      .meaning = "dopri5 relative and absolute error allowed per step",
-     .bounds = LO_EXC | HI_INC, .lo = 0, .hi = 0.1, AT(integrator.tolerance)},
+     .bounds = LO_INC | HI_INC, .lo = UMB_TOLERANCE_MIN, .hi = 0.1, AT(integrator.tolerance)},
     {.key = "integrator.step", .type = T_FLOAT, .def = "0.02", .allowed = "0 < step <= 1 radians",
      .meaning = "rk4 fixed step in swept angle, in radians",
      .bounds = LO_EXC | HI_INC, .lo = 0, .hi = 1, AT(integrator.step)},
@@ -802,10 +805,26 @@ static void resolve(umb_scene *s)
                              umb_kerr_horizon(s->spacetime.spin) * (1.0 + 1e-6));
 }
 
+/* A soft disk thinner than UMB_THICKNESS_MIN_REL x disk.outer could not be stepped through. */
+static int check_thickness(const ctx *c, const umb_scene *s, const umb_ynode *const found[])
+{
+    const double min = UMB_THICKNESS_MIN_REL * s->disk.outer;
+    if (!(s->disk.thickness > 0.0) || s->disk.thickness >= min)
+        return 0;
+    const umb_ynode *n = found[key_index("disk.thickness")];
+    char v[SHOW_MAX + 16], m[32], o[32];
+    return failat(c, n ? n->origin : ORIGIN_DEFAULT, n ? n->line : 0,
+                  "disk.thickness: %s is out of range (allowed: 0, or %s M = 1e-12 x "
+                  "disk.outer %s to 100 M; a thinner slab is below the rounding of the ray's "
+                  "height)",
+                  n ? raw(n, v, sizeof v) : fmt_double(s->disk.thickness, v, sizeof v),
+                  fmt_double(min, m, sizeof m), fmt_double(s->disk.outer, o, sizeof o));
+}
+
 static int check_disk(const ctx *c, const umb_scene *s, const umb_ynode *const found[])
 {
     if (s->disk.outer > s->disk.inner)
-        return 0;
+        return check_thickness(c, s, found);
     const umb_ynode *outer = found[key_index("disk.outer")];
     const umb_ynode *inner = found[key_index("disk.inner")];
     /* Point at the key that was given: outer if it was, else the inner that overtook it. */

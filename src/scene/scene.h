@@ -83,6 +83,18 @@ typedef struct {
     } output;
 } umb_scene;
 
+/* The smallest integrator.tolerance: one dopri5 step's result is rounded to double, its sum of
+ * seven stage terms carrying a few units of DBL_EPSILON (2.2e-16) relative, so a per-step error
+ * below ~4.5 DBL_EPSILON is unreachable; measured, the conserved-quantity drift stops improving
+ * (~5e-15) at tolerances 1e-15 to 1e-17 while the steps keep growing as tolerance^-1/5. */
+#define UMB_TOLERANCE_MIN 1e-15
+
+/* The thinnest soft disk relative to disk.outer: the slab is stepped |dz| <= 0.4 H with
+ * z = r zeta known to a few DBL_EPSILON r, so at H ~ 5e-16 r its steps stop advancing and every
+ * ray runs into the step cap (measured at disk.outer 20: H 1e-14 takes 105 steps a ray, 1e-15
+ * 21,500 with 1 ray in 8 at the cap). 1e-12 keeps three decades from that. */
+#define UMB_THICKNESS_MIN_REL 1e-12
+
 /* Loads path (NULL = no file, all defaults), applies sets[0..nsets) ("key=value"), validates.
  * Returns 0 on success. On failure returns non-zero, scene is left freed, err holds the line. */
 int umb_scene_load(const char *path, const char *const *sets, int nsets, umb_scene *scene,
