@@ -6,7 +6,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "io/escape.h"
 #include "io/exr.h"
+#include "io/memory.h"
 #include "physics/cie1931.h"
 #include "physics/constants.h"
 
@@ -933,10 +935,27 @@ static int load_map(umb_sky *sky, const char *path, char *err, size_t errlen)
     }
     umb_sky_mip *m0 = &sky->mip[0];
     m0->w = W, m0->h = H;
-    m0->rgb = malloc((size_t)W * H * 3 * sizeof *m0->rgb);
+    /* Level 0 and its mips (a third more), while the file's pixels are still held. */
+    size_t level0 = SIZE_MAX;
+    umb_size_mul((size_t)W * 3 * sizeof *m0->rgb, (size_t)H, &level0);
+    {
+        char subject[512], esc[384];
+        snprintf(subject, sizeof subject, "sky.map: %s",
+                 umb_escape(esc, sizeof esc, path, (size_t)-1));
+        const uint64_t need = level0 == SIZE_MAX ? UINT64_MAX : (uint64_t)level0 / 3 * 4;
+        if (umb_memory_check(need, subject, "its filtered copy (with mip levels)", err, errlen)) {
+            umb_exr_image_free(&img);
+            return -1;
+        }
+    }
+    m0->rgb = malloc(level0);
     if (!m0->rgb) {
-        if (err && errlen)
-            snprintf(err, errlen, "sky.map: %s: out of memory for %d x %d", path, W, H);
+        if (err && errlen) {
+            char b[32], esc[384];
+            snprintf(err, errlen, "sky.map: %s: out of memory for %d x %d (%s)",
+                     umb_escape(esc, sizeof esc, path, (size_t)-1), W, H,
+                     umb_memory_format((uint64_t)level0, b, sizeof b));
+        }
         umb_exr_image_free(&img);
         return -1;
     }
@@ -961,8 +980,13 @@ static int load_map(umb_sky *sky, const char *path, char *err, size_t errlen)
         dst->h = src->h / 2;
         dst->w = 2 * dst->h;
         if (downsample(src, dst) != 0) {
-            if (err && errlen)
-                snprintf(err, errlen, "sky.map: %s: out of memory for its mip levels", path);
+            if (err && errlen) {
+                char b[32], esc[384];
+                snprintf(err, errlen, "sky.map: %s: out of memory for its mip levels (%s)",
+                         umb_escape(esc, sizeof esc, path, (size_t)-1),
+                         umb_memory_format((uint64_t)dst->w * dst->h * 3 * sizeof(float), b,
+                                           sizeof b));
+            }
             return -1;
         }
         pole_means(dst);
