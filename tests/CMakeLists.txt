@@ -33,3 +33,7 @@ target_include_directories(test_exr_hostile PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_executable(umbra-hostile-exr hostile_exr_tool.c hostile_exr.c)
 set_property(TEST e2e_hostile_exr APPEND PROPERTY ENVIRONMENT
   "UMBRA_HOSTILE_EXR=$<TARGET_FILE:umbra-hostile-exr>")
+
+# Hostile scene text must be refused in seconds: the timeout is what a quadratic key check
+# (minutes for 300,000 keys) cannot meet.
+set_tests_properties(test_scene_hostile PROPERTIES TIMEOUT 20)
