@@ -59,9 +59,15 @@ int umb_outfile_publish(umb_outfile *const *files, int n, char *err, size_t errl
 /* Removes the temporary, if any, and forgets it. Safe to call twice. */
 void umb_outfile_discard(umb_outfile *f);
 
+/* Removes every registered temporary (async-signal-safe: for a program's own handlers of
+ * other signals, e.g. SIGXFSZ in a test). The temporaries stay registered. */
+void umb_outfile_remove_all(void);
+
 /* Handlers for SIGINT, SIGTERM and SIGHUP that remove every registered temporary and then end
  * the program by the same signal (so the shell sees 128 + N). A signal ignored when the
- * program started (nohup, a job control shell) stays ignored. Call once, early in main. */
+ * program started (nohup, a job control shell) stays ignored. Call once, early in main.
+ * SIGXFSZ, when it has its default action, is ignored, so that a file size limit (ulimit -f)
+ * fails a write with EFBIG, reported and cleaned up like a full disk. */
 void umb_signals_install(void);
 
 #endif
