@@ -2,13 +2,16 @@
  * exr.h - writing and reading OpenEXR files with OpenEXRCore (the C API).
  *
  * Knows nothing about black holes: it takes named float channels and attributes. Writing goes
- * to a temporary name in the target directory and is renamed into place only when complete, so
- * a failed or interrupted write never leaves a half-written file under the final name.
+ * into a umb_outfile (outfile.h): a hidden temporary in the target directory, renamed into place
+ * only when complete, so a failed or interrupted write never leaves a half-written file under
+ * the final name.
  */
 #ifndef UMBRA_EXR_H
 #define UMBRA_EXR_H
 
 #include <stddef.h>
+
+#include "io/outfile.h"
 
 typedef enum { UMB_EXR_FLOAT, UMB_EXR_HALF } umb_exr_pixel_type;
 
@@ -45,13 +48,19 @@ typedef struct {
     float chromaticities[8];   /* red xy, green xy, blue xy, white xy */
 } umb_exr_part;
 
-/* Writes all parts to path (via a temporary file + rename). Returns 0 on success; otherwise
- * non-zero with a one-line message in err, and no file at path is created or modified. */
+/* Writes all parts into the open outfile (its temporary; the caller finishes and publishes it,
+ * or discards it). Returns 0, or non-zero with a one-line message in err naming out->path. */
+int umb_exr_write_to(umb_outfile *out, const umb_exr_part *parts, int nparts,
+                     umb_exr_compression compression, char *err, size_t errlen);
+
+/* umb_output_check, open, umb_exr_write_to, finish and publish: returns 0 on success;
+ * otherwise non-zero with a one-line message in err, and no file at path is created or
+ * modified. */
 int umb_exr_write(const char *path, const umb_exr_part *parts, int nparts,
                   umb_exr_compression compression, char *err, size_t errlen);
 
-/* Removes the temporary file of a write in progress, if any (async-signal-safe; for signal
- * handlers so that an interrupted render leaves nothing behind). */
+/* umb_outfile_remove_all (async-signal-safe): removes every temporary in progress, for a
+ * program's own handler of a signal that umb_signals_install does not catch. */
 void umb_exr_abort_pending(void);
 
 /* ---- reading (tests, sky maps) ---- */

@@ -1,27 +1,22 @@
 /*
  * exr_writer.c - umb_exr_write() on top of OpenEXRCore.
  *
- * The file is produced under a temporary name in the target directory (same filesystem, so the
- * final rename() is atomic) through our own pwrite()-based stream: that way we own the file
- * descriptor, see the real errno of a failed write (ENOSPC, EFBIG, ...) and can report it, and
- * we decide when the temporary file is removed. Pixel data is fed to the encoder straight from
- * the caller's planar float arrays, one chunk of scanlines at a time.
+ * The file is produced in a umb_outfile (a hidden temporary beside the target, renamed into
+ * place when complete) through our own stream on umb_outfile_pwrite: that way we see the real
+ * errno of a failed write (ENOSPC, EFBIG, ...) and report it, and the outfile registry removes
+ * the temporary on failure or a signal. Pixel data is fed to the encoder straight from the
+ * caller's planar float arrays, one chunk of scanlines at a time.
  */
 #include "io/exr.h"
+#include "io/outfile.h"
 
-#include <errno.h>
-#include <fcntl.h>
 #include <limits.h>
 #include <openexr.h>
-#include <signal.h>
 #include <stdarg.h>
-#include <stdatomic.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
 #ifndef PATH_MAX
 #define PATH_MAX 4096
@@ -30,42 +25,17 @@
 /* OpenEXR without the long-name flag limits attribute and channel names to 31 bytes. */
 #define MAX_NAME_LEN 31
 
-/* ---- pending temporary file (for umb_exr_abort_pending from a signal handler) ----
- * A plain static buffer plus a sig_atomic_t flag: the handler may only read them and call
- * unlink(). The buffer is complete before the flag is raised (signal fence), and the flag is
- * dropped only after the file has been renamed or removed, so the handler never sees a torn
- * name. One write is tracked at a time; umbra writes its outputs from a single thread. */
-static char pending_path[PATH_MAX];
-static volatile sig_atomic_t pending_active;
-
-static void pending_set(const char *tmp)
-{
-    pending_active = 0;
-    atomic_signal_fence(memory_order_seq_cst);
-    memcpy(pending_path, tmp, strlen(tmp) + 1);
-    atomic_signal_fence(memory_order_seq_cst);
-    pending_active = 1;
-}
-
-static void pending_clear(void)
-{
-    pending_active = 0;
-    atomic_signal_fence(memory_order_seq_cst);
-}
-
+/* The registry's cleanup, for callers that handle other signals themselves. */
 void umb_exr_abort_pending(void)
 {
-    if (pending_active) {
-        atomic_signal_fence(memory_order_seq_cst);
-        unlink(pending_path); /* async-signal-safe; ENOENT after a finished rename is harmless */
-    }
+    umb_outfile_remove_all();
 }
 
 /* ---- custom output stream ---- */
 
 typedef struct {
-    int fd;
-    int io_errno;        /* errno of the first failed pwrite, 0 if none */
+    umb_outfile *out;
+    char io_err[1024];   /* first failed write's message (names the path and errno), or "" */
     char msg[256];       /* first message from the library's error callback */
 } write_stream;
 
@@ -88,22 +58,15 @@ static int64_t stream_write(exr_const_context_t ctxt, void *userdata, const void
                             uint64_t sz, uint64_t offset, exr_stream_error_func_ptr_t error_cb)
 {
     write_stream *ws = userdata;
-    const char *p = buffer;
-    uint64_t done = 0;
-    /* pwrite may write less than asked (signals, quotas): loop until all of it is out. */
-    while (done < sz) {
-        ssize_t n = pwrite(ws->fd, p + done, (size_t)(sz - done), (off_t)(offset + done));
-        if (n < 0 && errno == EINTR)
-            continue;
-        if (n <= 0) {
-            if (!ws->io_errno)
-                ws->io_errno = n < 0 ? errno : EIO;
-            error_cb(ctxt, EXR_ERR_WRITE_IO, "%s", strerror(ws->io_errno));
-            return -1;
-        }
-        done += (uint64_t)n;
+    char e[1024];
+    if (sz > SIZE_MAX || umb_outfile_pwrite(ws->out, buffer, (size_t)sz, offset, e, sizeof e)) {
+        if (!ws->io_err[0])
+            snprintf(ws->io_err, sizeof ws->io_err, "%s",
+                     sz > SIZE_MAX ? "write larger than memory" : e);
+        error_cb(ctxt, EXR_ERR_WRITE_IO, "write failed");
+        return -1;
     }
-    return (int64_t)done;
+    return (int64_t)sz;
 }
 
 /* ---- helpers ---- */
@@ -201,40 +164,14 @@ static int validate(const char *path, const umb_exr_part *parts, int nparts,
     return 0;
 }
 
-/* Creates "<dir>/.<base>.tmp.<pid>.<n>" exclusively (mode 0666 minus umask, like a plain
- * fopen would give the final file). Returns the fd or -1 with errno set. */
-static int create_temp(const char *path, char *tmp, size_t tmplen)
-{
-    const char *slash = strrchr(path, '/');
-    size_t dirlen = slash ? (size_t)(slash - path + 1) : 0;
-    const char *base = path + dirlen;
-    if (!base[0]) {
-        errno = EISDIR;
-        return -1;
-    }
-    for (unsigned n = 0; n < 100; n++) {
-        int len = snprintf(tmp, tmplen, "%.*s.%s.tmp.%ld.%u", (int)dirlen, path, base,
-                           (long)getpid(), n);
-        if (len < 0 || (size_t)len >= tmplen) {
-            errno = ENAMETOOLONG;
-            return -1;
-        }
-        int fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-        if (fd >= 0 || errno != EEXIST)
-            return fd;
-    }
-    errno = EEXIST;
-    return -1;
-}
-
 /* Formats the error of a failed library call: the stream's errno if an I/O error caused it,
  * otherwise the library's own message for it. */
 static int lib_fail(char *err, size_t errlen, const char *path, const write_stream *ws,
                     exr_result_t rv)
 {
     if (err && errlen) {
-        if (ws->io_errno)
-            snprintf(err, errlen, "%s: cannot write: %s", path, strerror(ws->io_errno));
+        if (ws->io_err[0])
+            snprintf(err, errlen, "%s", ws->io_err);
         else if (ws->msg[0])
             snprintf(err, errlen, "%s: cannot write: %s", path, ws->msg);
         else
@@ -348,28 +285,18 @@ static exr_result_t write_part(exr_context_t ctxt, int idx, const umb_exr_part *
     return rv;
 }
 
-int umb_exr_write(const char *path, const umb_exr_part *parts, int nparts,
-                  umb_exr_compression compression, char *err, size_t errlen)
+int umb_exr_write_to(umb_outfile *out, const umb_exr_part *parts, int nparts,
+                     umb_exr_compression compression, char *err, size_t errlen)
 {
     if (err && errlen)
         err[0] = '\0';
-    if (!path || !path[0]) {
-        if (err && errlen)
-            snprintf(err, errlen, "cannot write: empty output path");
-        return -1;
-    }
+    const char *path = out->path;
     if (validate(path, parts, nparts, compression, err, errlen))
         return -1;
     int ok;
     exr_compression_t comp = map_compression(compression, &ok);
 
-    char tmp[PATH_MAX];
-    int fd = create_temp(path, tmp, sizeof tmp);
-    if (fd < 0)
-        return fail(err, errlen, path, "%s", strerror(errno));
-    pending_set(tmp);
-
-    write_stream ws = {.fd = fd, .io_errno = 0, .msg = ""};
+    write_stream ws = {.out = out, .io_err = "", .msg = ""};
     exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
     init.error_handler_fn = on_error;
     init.user_data = &ws;
@@ -389,20 +316,29 @@ int umb_exr_write(const char *path, const umb_exr_part *parts, int nparts,
         if (rv == EXR_ERR_SUCCESS)
             rv = frv;
     }
+    return rv == EXR_ERR_SUCCESS ? 0 : lib_fail(err, errlen, path, &ws, rv);
+}
 
-    int ret = 0;
-    if (rv != EXR_ERR_SUCCESS) {
-        ret = lib_fail(err, errlen, path, &ws, rv);
-    } else if (fsync(fd) != 0) {
-        /* Make the data durable before the rename publishes it. */
-        ret = fail(err, errlen, path, "%s", strerror(errno));
+int umb_exr_write(const char *path, const umb_exr_part *parts, int nparts,
+                  umb_exr_compression compression, char *err, size_t errlen)
+{
+    if (err && errlen)
+        err[0] = '\0';
+    if (!path || !path[0]) {
+        if (err && errlen)
+            snprintf(err, errlen, "cannot write: empty output path");
+        return -1;
     }
-    if (close(fd) != 0 && ret == 0)
-        ret = fail(err, errlen, path, "%s", strerror(errno));
-    if (ret == 0 && rename(tmp, path) != 0)
-        ret = fail(err, errlen, path, "%s", strerror(errno));
-    if (ret != 0)
-        unlink(tmp);
-    pending_clear();
-    return ret;
+    if (validate(path, parts, nparts, compression, err, errlen))
+        return -1;
+    umb_outfile out;
+    if (umb_output_check(path, err, errlen) != 0 || umb_outfile_open(&out, path, err, errlen) != 0)
+        return -1;
+    umb_outfile *one[1] = {&out};
+    if (umb_exr_write_to(&out, parts, nparts, compression, err, errlen) != 0 ||
+        umb_outfile_finish(&out, err, errlen) != 0 || umb_outfile_publish(one, 1, err, errlen)) {
+        umb_outfile_discard(&out);
+        return -1;
+    }
+    return 0;
 }
