@@ -34,6 +34,7 @@
 #include <string.h>
 
 #include "io/exr.h"
+#include "io/outfile.h"
 #include "physics/colour.h"
 #include "physics/constants.h"
 #include "render/camera.h"
@@ -264,10 +265,18 @@ static int write_plate(const options *o, const frame *f, int w, int h, float *rg
 
 int main(int argc, char **argv)
 {
+    umb_signals_install();
     options o;
     if (parse_args(argc, argv, &o) != 0)
         return 2;
     char err[2048];
+    /* Before any reading or work: the plate may be published and is none of the inputs. */
+    const char *outs[1] = {o.out}, *ins[2] = {o.world, o.render};
+    if (umb_output_check(o.out, err, sizeof err) != 0 ||
+        umb_output_check_distinct(outs, 1, ins, 2, err, sizeof err) != 0) {
+        fprintf(stderr, PROG ": %s\n", err);
+        return 1;
+    }
     frame f;
     if ((o.render ? frame_for_render(&o, &f, err, sizeof err)
                   : frame_by_hand(&o, &f, err, sizeof err)) != 0) {

@@ -7,9 +7,8 @@
  * Argument parsing, progress, the EXR's channel list and header, exit codes. No physics here.
  */
 #include <errno.h>
-#include <libgen.h>
+#include <limits.h>
 #include <math.h>
-#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -18,6 +17,7 @@
 #include <unistd.h>
 
 #include "io/exr.h"
+#include "io/outfile.h"
 #include "physics/colour.h"
 #include "render/aov.h"
 #include "render/render.h"
@@ -58,47 +58,6 @@ static void on_progress(void *ctx, int done, int total, double seconds)
     p->shown = 1;
 }
 
-/* The stats file's temporary name while it is being written (removed by on_signal). */
-static char stats_tmp[4096];
-static volatile sig_atomic_t stats_pending = 0;
-
-static void on_signal(int sig)
-{
-    umb_exr_abort_pending();
-    if (stats_pending)
-        unlink(stats_tmp);
-    signal(sig, SIG_DFL);
-    raise(sig);
-}
-
-/* Refuses an output path that is empty, a directory, or in a directory that is missing or not
- * writable, before any work. */
-static int check_writable(const char *path, char *err, size_t errlen)
-{
-    struct stat st;
-    if (!path[0]) {
-        snprintf(err, errlen, "empty output path (allowed: a file name)");
-        return -1;
-    }
-    if (stat(path, &st) == 0 && S_ISDIR(st.st_mode)) {
-        snprintf(err, errlen, "%s: cannot write: it is a directory (allowed: a file name)", path);
-        return -1;
-    }
-    char *copy = strdup(path);
-    if (!copy) {
-        snprintf(err, errlen, "out of memory");
-        return -1;
-    }
-    const char *dir = dirname(copy);
-    int rc = 0;
-    if (access(dir, W_OK) != 0) {
-        snprintf(err, errlen, "%s: cannot write: directory '%s': %s", path, dir, strerror(errno));
-        rc = -1;
-    }
-    free(copy);
-    return rc;
-}
-
 /* Channels whose error is worth reporting: hit is the class count, impact comes from the camera
  * alone and is the same for both methods. */
 static int reported(const umb_image *img, int ch)
@@ -126,17 +85,15 @@ static void format_error(const umb_image *img, char *buf, size_t n)
     }
 }
 
-/* Writes the stats JSON through a temporary name, like the EXR. */
-static int write_stats(const char *path, const umb_scene *sc, const umb_image *img,
-                       char *err, size_t errlen)
+/* Writes the stats JSON into the open outfile: formatted in memory, then one checked write. */
+static int write_stats(umb_outfile *out, const umb_scene *sc, const umb_image *img, char *err,
+                       size_t errlen)
 {
-    char *tmp = stats_tmp;
-    snprintf(tmp, sizeof stats_tmp, "%s.tmp.%ld", path, (long)getpid());
-    stats_pending = 1;
-    FILE *f = fopen(tmp, "w");
+    char *text = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&text, &len);
     if (!f) {
-        stats_pending = 0;
-        snprintf(err, errlen, "%s: cannot write: %s", path, strerror(errno));
+        snprintf(err, errlen, "%s: cannot write: %s", out->path, strerror(errno));
         return -1;
     }
     const double rps = img->seconds > 0 ? img->rays / img->seconds : 0.0;
@@ -185,14 +142,15 @@ static int write_stats(const char *path, const umb_scene *sc, const umb_image *i
         fprintf(f, "  \"error_estimate\": null\n");
     }
     fprintf(f, "}\n");
-    if (fclose(f) != 0 || rename(tmp, path) != 0) {
-        snprintf(err, errlen, "%s: cannot write: %s", path, strerror(errno));
-        unlink(tmp);
-        stats_pending = 0;
+    const int ferr = ferror(f);
+    if (fclose(f) != 0 || ferr || !text) {
+        snprintf(err, errlen, "%s: cannot write: %s", out->path, strerror(ENOMEM));
+        free(text);
         return -1;
     }
-    stats_pending = 0;
-    return 0;
+    const int rc = umb_outfile_write(out, text, len, err, errlen);
+    free(text);
+    return rc;
 }
 
 static void print_channels(void)
@@ -225,8 +183,8 @@ static void spectral_name(double lambda_nm, char *out, size_t n)
     snprintf(out, n, "S0.%snm", num);
 }
 
-static int write_exr(const umb_scene *sc, const umb_image *img, const char *yaml, char *err,
-                     size_t errlen)
+static int write_exr(umb_outfile *out, const umb_scene *sc, const umb_image *img,
+                     const char *yaml, char *err, size_t errlen)
 {
     umb_exr_channel ch[4 + UMB_CH_COUNT];
     int n = 0;
@@ -286,8 +244,8 @@ static int write_exr(const umb_scene *sc, const umb_image *img, const char *yaml
     umb_exr_part parts[2] = {{NULL, img->width, img->height, ch, n, at, na, 1, {0}}};
     memcpy(parts[0].chromaticities, umb_acescg_chromaticities, sizeof parts[0].chromaticities);
     if (img->bins == 0)
-        return umb_exr_write(sc->output.path, parts, 1,
-                             (umb_exr_compression)sc->output.compression, err, errlen);
+        return umb_exr_write_to(out, parts, 1, (umb_exr_compression)sc->output.compression,
+                                err, errlen);
 
     /* Spectral channels get a part of their own: in the first part Nuke would collapse
      * S0.400nm and S0.700nm into one layer name. */
@@ -314,8 +272,8 @@ static int write_exr(const umb_scene *sc, const umb_image *img, const char *yaml
     parts[1] = (umb_exr_part){"spectral", img->width, img->height, sch, img->bins, sat,
                               (int)(sizeof sat / sizeof *sat), 1, {0}};
     memcpy(parts[1].chromaticities, umb_acescg_chromaticities, sizeof parts[1].chromaticities);
-    const int rc = umb_exr_write(sc->output.path, parts, 2,
-                                 (umb_exr_compression)sc->output.compression, err, errlen);
+    const int rc = umb_exr_write_to(out, parts, 2, (umb_exr_compression)sc->output.compression,
+                                    err, errlen);
     free(sch);
     free(names);
     return rc;
@@ -340,6 +298,32 @@ static void frame_path(const char *pattern, long frame, char *out, size_t n)
     snprintf(out, n, "%.*s.%04ld%s", (int)(dot - pattern), pattern, frame, dot);
 }
 
+/* The EXR and the stats file, each written to its temporary, then both renamed into place:
+ * a run publishes all its outputs or none. */
+static int publish(const umb_scene *sc, const umb_image *img, const char *yaml,
+                   const char *stats_path, char *err, size_t errlen)
+{
+    umb_outfile exr, stats;
+    umb_outfile *both[2] = {&exr, &stats};
+    const int n = stats_path ? 2 : 1;
+    if (umb_outfile_open(&exr, sc->output.path, err, errlen) != 0)
+        return -1;
+    if (stats_path && umb_outfile_open(&stats, stats_path, err, errlen) != 0) {
+        umb_outfile_discard(&exr);
+        return -1;
+    }
+    if (write_exr(&exr, sc, img, yaml, err, errlen) != 0 ||
+        umb_outfile_finish(&exr, err, errlen) != 0 ||
+        (stats_path && (write_stats(&stats, sc, img, err, errlen) != 0 ||
+                        umb_outfile_finish(&stats, err, errlen) != 0)) ||
+        umb_outfile_publish(both, n, err, errlen) != 0) {
+        for (int k = 0; k < n; k++)
+            umb_outfile_discard(both[k]);
+        return -1;
+    }
+    return 0;
+}
+
 /* Renders the scene once to sc->output.path (and the stats file), with the summary lines. */
 static int render_one(const umb_scene *sc, const char *stats_path, int threads, int quiet)
 {
@@ -354,9 +338,7 @@ static int render_one(const umb_scene *sc, const char *stats_path, int threads, 
     }
     if (ps.shown)
         fprintf(stderr, "\r\033[K");
-    int rc = write_exr(sc, &img, yaml ? yaml : "", err, sizeof err);
-    if (rc == 0 && stats_path)
-        rc = write_stats(stats_path, sc, &img, err, sizeof err);
+    int rc = publish(sc, &img, yaml ? yaml : "", stats_path, err, sizeof err);
     if (rc != 0) {
         fprintf(stderr, PROG ": %s\n", err);
     } else if (!quiet) {
@@ -383,8 +365,51 @@ static int render_one(const umb_scene *sc, const char *stats_path, int threads, 
     return rc ? 1 : 0;
 }
 
+/* Before any rendering: every output (each frame's EXR and stats file) may be published, none
+ * is another or one of the inputs (the scene file, the sky map). */
+static int check_outputs(const umb_scene *sc, const char *scene_path, const char *stats_path,
+                         long first, long last, char *err, size_t errlen)
+{
+    const long nframes = first < 0 ? 1 : last - first + 1;
+    const int per = stats_path ? 2 : 1;
+    if (nframes > (long)(INT_MAX / 2)) {
+        snprintf(err, errlen, "--frames: too many frames (at most %d)", INT_MAX / 2);
+        return -1;
+    }
+    const int n = (int)nframes * per;
+    char **outs = calloc((size_t)n, sizeof *outs);
+    int rc = outs ? 0 : -1;
+    if (!outs)
+        snprintf(err, errlen, "out of memory for %ld output paths", nframes);
+    for (long k = 0; k < nframes && rc == 0; k++) {
+        char path[4096];
+        for (int j = 0; j < per && rc == 0; j++) {
+            const char *pattern = j ? stats_path : sc->output.path;
+            if (first < 0)
+                snprintf(path, sizeof path, "%s", pattern);
+            else
+                frame_path(pattern, first + k, path, sizeof path);
+            if (!(outs[k * per + j] = strdup(path))) {
+                snprintf(err, errlen, "out of memory for %ld output paths", nframes);
+                rc = -1;
+            } else {
+                rc = umb_output_check(path, err, errlen);
+            }
+        }
+    }
+    const char *inputs[2] = {scene_path,
+                             sc->sky.model == UMB_SKYMODEL_MAP ? sc->sky.map : NULL};
+    if (rc == 0)
+        rc = umb_output_check_distinct((const char *const *)outs, n, inputs, 2, err, errlen);
+    for (int k = 0; outs && k < n; k++)
+        free(outs[k]);
+    free(outs);
+    return rc;
+}
+
 int main(int argc, char **argv)
 {
+    umb_signals_install();
     const char *scene_path = NULL, *out_path = NULL, *stats_path = NULL;
     int threads = 0, quiet = 0;
     long frame_first = -1, frame_last = -1;
@@ -473,14 +498,12 @@ int main(int argc, char **argv)
         free(sc.output.path);
         sc.output.path = strdup(out_path);
     }
-    if (check_writable(sc.output.path, err, sizeof err) != 0 ||
-        (stats_path && check_writable(stats_path, err, sizeof err) != 0)) {
-        fprintf(stderr, PROG ": %s\n", err);
+    if (!sc.output.path || check_outputs(&sc, scene_path, stats_path, frame_first, frame_last,
+                                         err, sizeof err) != 0) {
+        fprintf(stderr, PROG ": %s\n", sc.output.path ? err : "out of memory");
         umb_scene_free(&sc);
         return 1;
     }
-    signal(SIGINT, on_signal);
-    signal(SIGTERM, on_signal);
 
     int rc = 0;
     if (frame_first < 0) {

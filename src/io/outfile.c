@@ -344,7 +344,11 @@ int umb_outfile_open(umb_outfile *f, const char *path, char *err, size_t errlen)
         snprintf(d, sizeof d, "%.*s", dirlen ? (int)(dirlen > 1 ? dirlen - 1 : 1) : 1,
                  dirlen ? path : ".");
         char what[UMB_OUTFILE_PATH_MAX + 64], dq[1024];
-        snprintf(what, sizeof what, "directory '%s': ", q(dq, sizeof dq, d));
+        struct stat st;
+        /* /proc and the like: the directory is there but creating a file gives ENOENT */
+        const int there = e == ENOENT && stat(d, &st) == 0 && S_ISDIR(st.st_mode);
+        snprintf(what, sizeof what, "directory '%s'%s: ", q(dq, sizeof dq, d),
+                 there ? " does not accept new files" : "");
         return fail_errno(err, errlen, path, what, e);
     }
     return fail_errno(err, errlen, path, "", e);
