@@ -25,3 +25,11 @@ endforeach()
 add_executable(umbra-exrcheck exrcheck.c)
 target_link_libraries(umbra-exrcheck PRIVATE umbra_io m)
 set_tests_properties(test_kerr test_kerr_render PROPERTIES LABELS "kerr;extreme")
+
+# Output safety (outfile.h): odd output paths, full disks, signals. The signal test preloads a
+# library that raises a signal at the first write to a temporary, so it lands mid-write.
+add_library(umbra-signal-in-write SHARED signal_in_write.c)
+target_link_libraries(umbra-signal-in-write PRIVATE ${CMAKE_DL_LIBS})
+set_property(TEST e2e_signals APPEND PROPERTY ENVIRONMENT
+  "UMBRA_SIGNAL_IN_WRITE=$<TARGET_FILE:umbra-signal-in-write>")
+set_property(TEST e2e_output_paths e2e_disk_full e2e_signals APPEND PROPERTY LABELS safety)

@@ -39,13 +39,17 @@ typedef struct {
     char msg[256];       /* first message from the library's error callback */
 } write_stream;
 
+/* The stream of the write in progress on this thread. The error handler cannot ask the context
+ * for its user data: the library may call it with the context's lock held (a failed write
+ * inside exr_write_header), and exr_get_user_data takes that lock again. */
+static _Thread_local write_stream *current_stream;
+
 /* Captures the library's message instead of letting it print to stderr; we report one line. */
 static void on_error(exr_const_context_t ctxt, exr_result_t code, const char *msg)
 {
-    void *ud = NULL;
-    if (exr_get_user_data(ctxt, &ud) != EXR_ERR_SUCCESS || !ud)
+    write_stream *ws = current_stream;
+    if (!ws)
         return;
-    write_stream *ws = ud;
     if (ws->msg[0] == '\0') {
         snprintf(ws->msg, sizeof ws->msg, "%s", msg ? msg : exr_get_default_error_message(code));
         for (char *p = ws->msg; *p; p++)   /* keep err a single line */
@@ -302,6 +306,7 @@ int umb_exr_write_to(umb_outfile *out, const umb_exr_part *parts, int nparts,
     init.user_data = &ws;
     init.write_fn = stream_write;
 
+    current_stream = &ws;
     exr_context_t ctxt = NULL;
     exr_result_t rv = exr_start_write(&ctxt, path, EXR_WRITE_FILE_DIRECTLY, &init);
     for (int p = 0; p < nparts && rv == EXR_ERR_SUCCESS; p++)
@@ -316,6 +321,7 @@ int umb_exr_write_to(umb_outfile *out, const umb_exr_part *parts, int nparts,
         if (rv == EXR_ERR_SUCCESS)
             rv = frv;
     }
+    current_stream = NULL;
     return rv == EXR_ERR_SUCCESS ? 0 : lib_fail(err, errlen, path, &ws, rv);
 }
 
