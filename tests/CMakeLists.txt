@@ -33,3 +33,4 @@ target_link_libraries(umbra-signal-in-write PRIVATE ${CMAKE_DL_LIBS})
 set_property(TEST e2e_signals APPEND PROPERTY ENVIRONMENT
   "UMBRA_SIGNAL_IN_WRITE=$<TARGET_FILE:umbra-signal-in-write>")
 set_property(TEST e2e_output_paths e2e_disk_full e2e_signals APPEND PROPERTY LABELS safety)
+set_tests_properties(e2e_output_paths e2e_disk_full e2e_signals PROPERTIES TIMEOUT 300)

@@ -22,11 +22,21 @@ refused() { # refused WHAT EXPECTED-TEXT COMMAND...
   fi
 }
 
-# /dev/null stays the system's /dev/null
-refused "-o /dev/null" "/dev/null: cannot write: it is a character device" "$UMBRA_RENDER" "$S" -o /dev/null
-[ -c /dev/null ] && pass "/dev/null is still a character device" || fail "/dev/null was replaced: $(ls -l /dev/null)"
-refused "--stats /dev/null" "it is a character device" "$UMBRA_RENDER" "$S" -o "$T/a.exr" --stats /dev/null
-[ -c /dev/null ] && [ ! -e "$T/a.exr" ] && pass "/dev/null kept, no EXR published" || fail "/dev/null or a.exr"
+# A device node: first a private copy of /dev/null (as root: a broken build replaces that one,
+# not the system's), then /dev/null itself only once the copy survived.
+dev=/dev/null
+if mknod "$T/null" c 1 3 2> /dev/null; then
+  dev="$T/null"
+  refused "-o DEVICE" "null: cannot write: it is a character device" "$UMBRA_RENDER" "$S" -o "$dev"
+  [ -c "$dev" ] && pass "the device node is still a character device" || fail "device replaced: $(ls -l "$dev")"
+  [ -c "$dev" ] && dev=/dev/null
+fi
+if [ "$dev" = /dev/null ]; then
+  refused "-o /dev/null" "/dev/null: cannot write: it is a character device" "$UMBRA_RENDER" "$S" -o /dev/null
+  [ -c /dev/null ] && pass "/dev/null is still a character device" || fail "/dev/null was replaced: $(ls -l /dev/null)"
+  refused "--stats /dev/null" "it is a character device" "$UMBRA_RENDER" "$S" -o "$T/a.exr" --stats /dev/null
+  [ -c /dev/null ] && [ ! -e "$T/a.exr" ] && pass "/dev/null kept, no EXR published" || fail "/dev/null or a.exr"
+fi
 
 mkfifo "$T/fifo"
 refused "-o FIFO" "it is a FIFO" "$UMBRA_RENDER" "$S" -o "$T/fifo"
@@ -86,8 +96,10 @@ refused "-o SKY MAP" "world.exr: cannot write: it is the input" "$UMBRA_RENDER" 
 cmp -s "$T/world.exr" "$T/world.keep" && pass "sky map unchanged" || fail "sky map changed"
 
 # umbra-plate: the same checks before it reads the map
-refused "plate -o /dev/null" "/dev/null: cannot write: it is a character device" "$UMBRA_PLATE" "$T/world.exr" --inclination 80 -o /dev/null
-[ -c /dev/null ] || fail "/dev/null replaced by umbra-plate"
+dev=/dev/null
+[ -c "$T/null" ] && dev="$T/null"
+refused "plate -o DEVICE" "null: cannot write: it is a character device" "$UMBRA_PLATE" "$T/world.exr" --inclination 80 -o "$dev"
+[ -c "$dev" ] && pass "umbra-plate kept the device" || fail "$dev replaced by umbra-plate"
 refused "plate -o WORLD" "world.exr: cannot write: it is the input" "$UMBRA_PLATE" "$T/world.exr" --inclination 80 -o "$T/world.exr"
 "$UMBRA_RENDER" "$S" -o "$T/render.exr" --quiet 2> "$T/err" || fail "render: $(cat "$T/err")"
 refused "plate -o RENDER (--for)" "render.exr: cannot write: it is the input" "$UMBRA_PLATE" "$T/world.exr" --for "$T/render.exr" -o "$T/render.exr"
