@@ -37,3 +37,12 @@ set_property(TEST e2e_hostile_exr APPEND PROPERTY ENVIRONMENT
 # Hostile scene text must be refused in seconds: the timeout is what a quadratic key check
 # (minutes for 300,000 keys) cannot meet.
 set_tests_properties(test_scene_hostile PROPERTIES TIMEOUT 20)
+
+# Output safety (outfile.h): odd output paths, full disks, signals. The signal test preloads a
+# library that raises a signal at the first write to a temporary, so it lands mid-write.
+add_library(umbra-signal-in-write SHARED signal_in_write.c)
+target_link_libraries(umbra-signal-in-write PRIVATE ${CMAKE_DL_LIBS})
+set_property(TEST e2e_signals APPEND PROPERTY ENVIRONMENT
+  "UMBRA_SIGNAL_IN_WRITE=$<TARGET_FILE:umbra-signal-in-write>")
+set_property(TEST e2e_output_paths e2e_disk_full e2e_signals APPEND PROPERTY LABELS safety)
+set_tests_properties(e2e_output_paths e2e_disk_full e2e_signals PROPERTIES TIMEOUT 300)
