@@ -186,7 +186,7 @@ refused bad_config "text.exr: cannot load the OCIO config"
 refused pq8 "HDR display"
 refused bad_aov 'no channel "physics.bogus"'
 refused no_dir "cannot write" "$T/run/no/such/dir/no_dir.png"
-if [ "$(cat "$T/run/same.rc")" != 0 ] && grep -q "refusing to overwrite the input" "$T/run/same.err" \
+if [ "$(cat "$T/run/same.rc")" != 0 ] && grep -q "cannot write: it is the input" "$T/run/same.err" \
    && cmp -s "$T/same.exr" "$T/grey.exr"; then
   pass "output = input refused, input intact"
 else

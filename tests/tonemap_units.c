@@ -197,7 +197,7 @@ static double through(const char *display, const char *view, const char *from, d
                       double ev, umb_ocio_result *res)
 {
     float px[3] = {(float)grey, (float)grey, (float)grey};
-    umb_ocio_request rq = {config, from, display, view, NULL, ev};
+    umb_ocio_request rq = {config, from, display, view, NULL, ev, NULL};
     char err[512];
     if (umb_ocio_apply(&rq, px, 1, 3, res, err, sizeof err) != 0) {
         fprintf(stderr, "ocio: %s\n", err);
@@ -233,7 +233,7 @@ static void test_ocio_bridge(void)
     CHECK(res.hdr && strcmp(res.colorspace, "Rec.2100-PQ - Display") == 0);
 
     char err[512];
-    umb_ocio_request rq = {config, "ACEScg", "sRGB", sdr, NULL, 0.0};
+    umb_ocio_request rq = {config, "ACEScg", "sRGB", sdr, NULL, 0.0, NULL};
     CHECK(umb_ocio_check(&rq, &res, err, sizeof err) != 0 && strstr(err, "no display \"sRGB\"") &&
           strstr(err, "\"sRGB - Display\"") && !strchr(err, '\n'));
     rq.display = srgb;

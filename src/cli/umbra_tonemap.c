@@ -11,17 +11,24 @@
  * channel through a colormap (never a colour transform), or both on one contact sheet. It
  * reads only the EXR's channel names and header, never the renderer's code. See docs/tonemap.md.
  * Exit status: 0 done, 1 an error (one line on stderr, no output file), 2 a usage error.
+ * The output is checked before any work (io/outfile.h: no device, FIFO, link or directory,
+ * not the input nor the OCIO config) and the run's peak memory is estimated from the input's
+ * header and refused when it exceeds umb_memory_limit(). Text from the EXR (channel names) is
+ * escaped in messages.
  */
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
+#include "io/escape.h"
 #include "io/exr.h"
+#include "io/memory.h"
+#include "io/outfile.h"
 #include "tonemap/bridge.h"
+#include "tonemap/budget.h"
 #include "tonemap/channel_style.h"
 #include "tonemap/contact_sheet.h"
 #include "tonemap/false_colour.h"
@@ -233,17 +240,19 @@ static int is_beauty(const char *name)
     return !strcmp(name, "R") || !strcmp(name, "G") || !strcmp(name, "B") || !strcmp(name, "A");
 }
 
-/* "R, G, physics.rmin, ..." (shortened to fit) */
+/* "R, G, physics.rmin, ..." (shortened to fit; names escaped: they are the file's text) */
 static void channel_list(const umb_exr_image *img, char *buf, size_t len)
 {
     buf[0] = '\0';
     for (int c = 0; c < img->nchannels; c++) {
+        char name[256];
+        umb_escape(name, sizeof name, img->channels[c].name, (size_t)-1);
         size_t k = strlen(buf);
-        if (k + strlen(img->channels[c].name) + 8 >= len) {
+        if (k + strlen(name) + 8 >= len) {
             snprintf(buf + k, len - k, ", ...");
             return;
         }
-        snprintf(buf + k, len - k, "%s%s", c ? ", " : "", img->channels[c].name);
+        snprintf(buf + k, len - k, "%s%s", c ? ", " : "", name);
     }
     if (!buf[0])
         snprintf(buf, len, "none");
@@ -347,6 +356,15 @@ static int need_beauty(const options *o, const umb_exr_image *img, char *err, si
     return -1;
 }
 
+/* "in.exr: out of memory for a 16384x8192 picture (1.5 GiB)" */
+static void out_of_memory(const char *subject, int width, int height, char *err, size_t errlen)
+{
+    char size[32];
+    umb_memory_format((uint64_t)width * (uint64_t)height * 3 * sizeof(float), size, sizeof size);
+    snprintf(err, errlen, "%s: out of memory for a %dx%d picture (%s)", subject, width, height,
+             size);
+}
+
 /* Tone-maps R,G,B into out. */
 static int tonemap_beauty(const options *o, const umb_exr_image *img, const char *config,
                           const char *from, umb_picture *out, umb_ocio_result *res, char *err,
@@ -357,7 +375,7 @@ static int tonemap_beauty(const options *o, const umb_exr_image *img, const char
     const float *r = umb_exr_find_channel(img, "R"), *g = umb_exr_find_channel(img, "G"),
                 *b = umb_exr_find_channel(img, "B");
     if (umb_picture_alloc(out, img->width, img->height, NULL) != 0) {
-        snprintf(err, errlen, "%s: out of memory", o->in);
+        out_of_memory(o->in, img->width, img->height, err, errlen);
         return -1;
     }
     size_t n = (size_t)img->width * (size_t)img->height;
@@ -366,7 +384,7 @@ static int tonemap_beauty(const options *o, const umb_exr_image *img, const char
         out->px[3 * i + 1] = g[i];
         out->px[3 * i + 2] = b[i];
     }
-    umb_ocio_request rq = {config, from, o->display, o->view, o->look, o->exposure};
+    umb_ocio_request rq = {config, from, o->display, o->view, o->look, o->exposure, o->in};
     if (umb_ocio_apply(&rq, out->px, n, 3, res, err, errlen) != 0) {
         umb_picture_free(out);
         return -1;
@@ -381,9 +399,10 @@ static int false_colour(const options *o, const umb_exr_image *img, const char *
 {
     const float *d = umb_exr_find_channel(img, channel);
     if (!d) {
-        char list[256];
+        char list[256], name[256];
         channel_list(img, list, sizeof list);
-        snprintf(err, errlen, "%s: no channel \"%s\" (channels: %s)", o->in, channel, list);
+        umb_escape(name, sizeof name, channel, (size_t)-1);
+        snprintf(err, errlen, "%s: no channel \"%s\" (channels: %s)", o->in, name, list);
         return -1;
     }
     const float *hit = umb_exr_find_channel(img, "physics.hit");
@@ -392,7 +411,7 @@ static int false_colour(const options *o, const umb_exr_image *img, const char *
     if (umb_false_colour_plan(d, hit, n, st, colormap, range, info, err, errlen) != 0)
         return -1;
     if (umb_false_colour_draw(d, hit, img->width, img->height, st, info, out) != 0) {
-        snprintf(err, errlen, "%s: out of memory", o->in);
+        out_of_memory(o->in, img->width, img->height, err, errlen);
         return -1;
     }
     return 0;
@@ -406,7 +425,7 @@ static int run_beauty(const options *o, const umb_exr_image *img, const char *co
     const char *from = source_space(o, img, err, errlen);
     if (!from)
         return -1;
-    umb_ocio_request rq = {config, from, o->display, o->view, o->look, o->exposure};
+    umb_ocio_request rq = {config, from, o->display, o->view, o->look, o->exposure, o->in};
     umb_ocio_result res;
     if (umb_ocio_check(&rq, &res, err, errlen) != 0)
         return -1;
@@ -442,8 +461,8 @@ static int run_aov(const options *o, const umb_exr_image *img, char *err, size_t
     if (o->legend) {
         umb_picture both;
         if (umb_picture_alloc(&both, pic.width, pic.height + UMB_LEGEND_HEIGHT, NULL) != 0) {
+            out_of_memory(o->in, pic.width, pic.height + UMB_LEGEND_HEIGHT, err, errlen);
             umb_picture_free(&pic);
-            snprintf(err, errlen, "%s: out of memory", o->in);
             return -1;
         }
         umb_picture_blit(&both, &pic, 0, 0);
@@ -483,7 +502,7 @@ static int run_sheet(const options *o, const umb_exr_image *img, const char *con
     const char *from = source_space(o, img, err, errlen);
     if (!from)
         return -1;
-    umb_ocio_request rq = {config, from, o->display, o->view, o->look, o->exposure};
+    umb_ocio_request rq = {config, from, o->display, o->view, o->look, o->exposure, o->in};
     umb_ocio_result res;
     if (umb_ocio_check(&rq, &res, err, errlen) != 0)
         return -1;
@@ -564,8 +583,24 @@ done:
     return rc;
 }
 
+/* Refuses (-1, one line) a file whose run would need more memory than the process may take. */
+static int check_memory(const options *o, umb_depth depth, char *err, size_t errlen)
+{
+    umb_exr_header h;
+    if (umb_exr_header_peek(o->in, &h) != 0)
+        return 0; /* not readable as an EXR: umb_exr_read says why */
+    const umb_run_kind kind = o->aov ? UMB_RUN_AOV : o->sheet ? UMB_RUN_SHEET : UMB_RUN_BEAUTY;
+    const uint64_t need = umb_tonemap_need(kind, &h, o->legend, depth);
+    char what[160];
+    snprintf(what, sizeof what, "%s of its %dx%d image with %d channel%s",
+             o->aov ? "false colour" : o->sheet ? "a contact sheet" : "tone-mapping", h.width,
+             h.height, h.nchannels, h.nchannels == 1 ? "" : "s");
+    return umb_memory_check(need, o->in, what, err, errlen);
+}
+
 int main(int argc, char **argv)
 {
+    umb_signals_install();
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
             usage(stdout);
@@ -588,14 +623,22 @@ int main(int argc, char **argv)
                 o.out);
         return 2;
     }
-    struct stat si, so;
-    if (stat(o.in, &si) == 0 && stat(o.out, &so) == 0 && si.st_dev == so.st_dev &&
-        si.st_ino == so.st_ino) {
-        fprintf(stderr, "%s: %s: refusing to overwrite the input\n", prog, o.out);
-        return 2;
+    /* Before any work: what the output path is, then that it is none of the inputs. */
+    if (umb_output_check(o.out, err, sizeof err) != 0) {
+        fprintf(stderr, "%s: %s\n", prog, err);
+        return 1;
     }
     const char *config = NULL;
     if (!o.aov && !(config = find_config(&o, err, sizeof err))) {
+        fprintf(stderr, "%s: %s\n", prog, err);
+        return 1;
+    }
+    const char *const outputs[] = {o.out}, *const inputs[] = {o.in, config};
+    if (umb_output_check_distinct(outputs, 1, inputs, 2, err, sizeof err) != 0) {
+        fprintf(stderr, "%s: %s\n", prog, err);
+        return 2;
+    }
+    if (check_memory(&o, depth, err, sizeof err) != 0) {
         fprintf(stderr, "%s: %s\n", prog, err);
         return 1;
     }

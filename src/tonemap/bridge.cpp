@@ -7,6 +7,7 @@
 #include "tonemap/bridge.h"
 
 #include <OpenColorIO/OpenColorIO.h>
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/imageio.h>
@@ -15,14 +16,23 @@
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <new>
 #include <stdexcept>
 #include <string>
 #include <strings.h>
+#include <vector>
+
+extern "C" {
+#include "io/escape.h"
+#include "io/memory.h"
+}
 
 namespace OCIO = OCIO_NAMESPACE;
 
 namespace {
 
+// Every message leaves the bridge escaped: it quotes names from the OCIO config and texts of
+// the libraries (which may quote a file), any of which could hold terminal control sequences.
 void set_err(char *err, size_t errlen, const std::string &msg)
 {
     if (!err || !errlen)
@@ -31,7 +41,20 @@ void set_err(char *err, size_t errlen, const std::string &msg)
     for (char &c : one)
         if (c == '\n' || c == '\r')
             c = ' ';
-    std::snprintf(err, errlen, "%s", one.c_str());
+    umb_escape(err, errlen, one.data(), one.size());
+}
+
+std::string size_text(uint64_t bytes)
+{
+    char buf[64];
+    return umb_memory_format(bytes, buf, sizeof buf);
+}
+
+// "out of memory" naming what was being done, its subject and how large it was.
+std::string oom(const char *subject, const char *what, size_t npixels, size_t bytes)
+{
+    return std::string(subject && subject[0] ? subject : "(image)") + ": out of memory " + what +
+           " (" + std::to_string(npixels) + " pixels, " + size_text(bytes) + ")";
 }
 
 bool same_name(const char *a, const char *b)
@@ -175,13 +198,22 @@ extern "C" int umb_ocio_apply(const umb_ocio_request *rq, float *px, size_t npix
         OCIO::ConstProcessorRcPtr proc = vp->getProcessor(r.config);
         // The default CPU processor is the one oiiotool uses: the two paths agree bit for bit.
         OCIO::ConstCPUProcessorRcPtr cpu = proc->getDefaultCPUProcessor();
+        // In slices: OCIO's scratch is about 60 bytes per pixel of the row it is given, so
+        // one row of the whole image would cost several times the image itself.
         const ptrdiff_t cs = sizeof(float), xs = cs * stride;
-        OCIO::PackedImageDesc desc(px, (long)npixels, 1,
-                                   stride == 4 ? OCIO::CHANNEL_ORDERING_RGBA
-                                               : OCIO::CHANNEL_ORDERING_RGB,
-                                   OCIO::BIT_DEPTH_F32, cs, xs, xs * (ptrdiff_t)npixels);
-        cpu->apply(desc);
+        const size_t slice = 65536;
+        for (size_t at = 0; at < npixels; at += slice) {
+            const size_t n = npixels - at < slice ? npixels - at : slice;
+            OCIO::PackedImageDesc desc(px + at * (size_t)stride, (long)n, 1,
+                                       stride == 4 ? OCIO::CHANNEL_ORDERING_RGBA
+                                                   : OCIO::CHANNEL_ORDERING_RGB,
+                                       OCIO::BIT_DEPTH_F32, cs, xs, xs * (ptrdiff_t)n);
+            cpu->apply(desc);
+        }
         return 0;
+    } catch (const std::bad_alloc &) {
+        set_err(err, errlen, oom(rq->subject, "applying the colour transform", npixels,
+                                 npixels * (size_t)stride * sizeof(float)));
     } catch (const std::exception &e) {
         set_err(err, errlen, e.what());
     } catch (...) {
@@ -212,16 +244,68 @@ extern "C" int umb_oiio_can_write(const char *path)
     }
 }
 
-extern "C" int umb_oiio_write(const char *format_path, const char *write_path, const float *px,
-                              int width, int height, int nch, umb_depth depth,
-                              const char *colorspace, const umb_meta *meta, int nmeta, char *err,
-                              size_t errlen)
+struct umb_encoded {
+    std::vector<unsigned char> bytes;
+};
+
+extern "C" size_t umb_oiio_encoded_bound(int width, int height, int nch, umb_depth depth)
 {
+    const size_t sample = depth == UMB_DEPTH_UINT8 ? 1 : 2;
+    size_t raw, rows, out;
+    // Uncompressible pixels grow a little under zlib and JPEG: 1/64 more, a few bytes per row,
+    // and room for headers, metadata and offset tables.
+    if (width <= 0 || height <= 0 || nch <= 0 ||
+        umb_size_mul((size_t)width * (size_t)nch, (size_t)height, &raw) ||
+        umb_size_mul(raw, sample, &raw) || umb_size_mul((size_t)height, 16, &rows) ||
+        __builtin_add_overflow(raw, raw / 64, &out) || __builtin_add_overflow(out, rows, &out) ||
+        __builtin_add_overflow(out, (size_t)1 << 20, &out))
+        return SIZE_MAX;
+    return out;
+}
+
+extern "C" const unsigned char *umb_encoded_data(const umb_encoded *e)
+{
+    return e ? e->bytes.data() : nullptr;
+}
+
+extern "C" size_t umb_encoded_size(const umb_encoded *e)
+{
+    return e ? e->bytes.size() : 0;
+}
+
+extern "C" void umb_encoded_free(umb_encoded *e)
+{
+    delete e;
+}
+
+extern "C" int umb_oiio_encode(const char *format_path, const float *px, int width, int height,
+                               int nch, umb_depth depth, const char *colorspace,
+                               const umb_meta *meta, int nmeta, umb_encoded **result, char *err,
+                               size_t errlen)
+{
+    *result = nullptr;
+    umb_encoded *enc = nullptr;
+    const size_t npixels = (size_t)(width > 0 ? width : 0) * (size_t)(height > 0 ? height : 0);
+    const size_t bound = umb_oiio_encoded_bound(width, height, nch, depth);
     try {
+        enc = new umb_encoded;
+        if (bound == SIZE_MAX)
+            throw std::bad_alloc();
+        enc->bytes.reserve(bound);  // one allocation: growth would briefly hold two copies
+        // Declared before the writer, so that it outlives the writer's own close on unwinding.
+        OIIO::Filesystem::IOVecOutput proxy(enc->bytes);
         auto out = OIIO::ImageOutput::create(format_path);
         if (!out)
             throw std::runtime_error(std::string(format_path) + ": " +
                                      oiio_error("no image writer for this file name"));
+        // The encoder writes into memory only: no file of the library's is ever opened, so a
+        // full disk or a signal can only meet the caller's own checked writes.
+        if (!out->supports("ioproxy"))
+            throw std::runtime_error(std::string(format_path) + ": the " + out->format_name() +
+                                     " writer cannot encode into memory");
+        if (!out->set_ioproxy(&proxy))
+            throw std::runtime_error(std::string(format_path) + ": cannot encode: " +
+                                     out->geterror());
         OIIO::TypeDesc type = depth == UMB_DEPTH_UINT8    ? OIIO::TypeDesc::UINT8
                               : depth == UMB_DEPTH_UINT16 ? OIIO::TypeDesc::UINT16
                                                           : OIIO::TypeDesc::HALF;
@@ -240,8 +324,8 @@ extern "C" int umb_oiio_write(const char *format_path, const char *write_path, c
         }
         else if (fmt == "tiff" || fmt == "openexr")
             spec.attribute("compression", "zip");
-        if (!out->open(write_path, spec))
-            throw std::runtime_error(std::string(format_path) + ": cannot write: " +
+        if (!out->open(format_path, spec))
+            throw std::runtime_error(std::string(format_path) + ": cannot encode: " +
                                      out->geterror());
         bool ok = out->write_image(OIIO::TypeDesc::FLOAT, px);
         std::string why = ok ? "" : out->geterror();
@@ -249,14 +333,20 @@ extern "C" int umb_oiio_write(const char *format_path, const char *write_path, c
             ok = false;
             why = out->geterror();
         }
+        out->geterror();  // a warning left on success (TIFF's Exif directory) is not an error
         if (!ok)
-            throw std::runtime_error(std::string(format_path) + ": cannot write: " + why);
+            throw std::runtime_error(std::string(format_path) + ": cannot encode: " + why);
+        *result = enc;
+        OIIO::geterror();
         return 0;
+    } catch (const std::bad_alloc &) {
+        set_err(err, errlen, oom(format_path, "encoding the picture", npixels, bound));
     } catch (const std::exception &e) {
         set_err(err, errlen, e.what());
     } catch (...) {
         set_err(err, errlen, std::string(format_path ? format_path : "") + ": unknown error");
     }
+    delete enc;
     OIIO::geterror();
     return -1;
 }

@@ -23,6 +23,7 @@ typedef struct {
     const char *view;
     const char *look;     /* NULL or "": the view's own looks (none in umbra's config) */
     double exposure;      /* stops, applied in the scene_linear role before the view */
+    const char *subject;  /* the file the pixels came from, for messages (NULL: none) */
 } umb_ocio_request;
 
 typedef struct {
@@ -46,12 +47,23 @@ typedef struct {
     const char *value;
 } umb_meta;
 
-/* Writes a float image to write_path in the format that format_path's extension names (so a
- * temporary name can be written and renamed into place by the caller). Floats are converted to
- * depth by OpenImageIO (round to nearest, clamped for integer types). */
-int umb_oiio_write(const char *format_path, const char *write_path, const float *px, int width,
-                   int height, int nch, umb_depth depth, const char *colorspace,
-                   const umb_meta *meta, int nmeta, char *err, size_t errlen);
+/* An encoded image file in memory (opaque: its bytes are a C++ vector). */
+typedef struct umb_encoded umb_encoded;
+
+/* Encodes a float image in memory, in the format that format_path's extension names; nothing
+ * is written to disk (the caller writes the bytes to a file it holds open). Floats are converted
+ * to depth by OpenImageIO (round to nearest, clamped for integer types). Allocation failure is
+ * reported, like any other, as -1 with a line naming format_path and the size. */
+int umb_oiio_encode(const char *format_path, const float *px, int width, int height, int nch,
+                    umb_depth depth, const char *colorspace, const umb_meta *meta, int nmeta,
+                    umb_encoded **result, char *err, size_t errlen);
+const unsigned char *umb_encoded_data(const umb_encoded *e);
+size_t umb_encoded_size(const umb_encoded *e);
+void umb_encoded_free(umb_encoded *e);
+
+/* The bytes umb_oiio_encode reserves for such an image (SIZE_MAX if it cannot be counted):
+ * the raw samples plus what compression of noise and the headers may add. */
+size_t umb_oiio_encoded_bound(int width, int height, int nch, umb_depth depth);
 
 /* 1 if OpenImageIO can write files with this name's extension. */
 int umb_oiio_can_write(const char *path);

@@ -1,7 +1,9 @@
 /* contact_sheet.c - the grid of captioned pictures (see contact_sheet.h). */
 #include "tonemap/contact_sheet.h"
 
+#include <limits.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 
 #include "tonemap/label.h"
@@ -15,6 +17,27 @@
 #define CAPTION_HEIGHT 20
 #define MIN_CELL_WIDTH 200 /* room for a caption and the range numbers on tiny renders */
 
+int umb_contact_sheet_size(int n, int tw, int th, int titled, int *cols, int *width,
+                           int *height)
+{
+    if (n <= 0 || tw <= 0 || th <= 0)
+        return -1;
+    int c = (int)ceil(sqrt((double)n));
+    c = c > 4 ? 4 : c;
+    const int64_t rows = (n + c - 1) / c;
+    const int64_t cw = tw > MIN_CELL_WIDTH ? tw : MIN_CELL_WIDTH;
+    const int64_t ch = CAPTION_HEIGHT + (int64_t)th + UMB_LEGEND_HEIGHT;
+    const int64_t w = 2 * MARGIN + c * cw + (c - 1) * GUTTER;
+    const int64_t h = MARGIN + (titled ? TITLE_HEIGHT : 0) + rows * ch + (rows - 1) * GUTTER +
+                      MARGIN;
+    if (w > INT_MAX || h > INT_MAX)
+        return -1;
+    *cols = c;
+    *width = (int)w;
+    *height = (int)h;
+    return 0;
+}
+
 int umb_contact_sheet(const umb_sheet_tile *tiles, int n, const char *title, umb_picture *out,
                       char *err, size_t errlen)
 {
@@ -27,14 +50,14 @@ int umb_contact_sheet(const umb_sheet_tile *tiles, int n, const char *title, umb
         tw = tiles[i].picture->width > tw ? tiles[i].picture->width : tw;
         th = tiles[i].picture->height > th ? tiles[i].picture->height : th;
     }
-    int cols = (int)ceil(sqrt((double)n));
-    cols = cols > 4 ? 4 : cols;
-    int rows = (n + cols - 1) / cols;
+    int cols, width, height;
+    if (umb_contact_sheet_size(n, tw, th, title != NULL, &cols, &width, &height) != 0) {
+        snprintf(err, errlen, "contact sheet: %d tiles of %dx%d are too large", n, tw, th);
+        return -1;
+    }
     int cw = tw > MIN_CELL_WIDTH ? tw : MIN_CELL_WIDTH;
     int ch = CAPTION_HEIGHT + th + UMB_LEGEND_HEIGHT;
     int top = MARGIN + (title ? TITLE_HEIGHT : 0);
-    int width = 2 * MARGIN + cols * cw + (cols - 1) * GUTTER;
-    int height = top + rows * ch + (rows - 1) * GUTTER + MARGIN;
     if (umb_picture_alloc(out, width, height, UMB_SHEET_BACKGROUND) != 0) {
         snprintf(err, errlen, "contact sheet: out of memory (%dx%d)", width, height);
         return -1;

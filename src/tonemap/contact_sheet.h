@@ -22,4 +22,9 @@ typedef struct {
 int umb_contact_sheet(const umb_sheet_tile *tiles, int n, const char *title, umb_picture *out,
                       char *err, size_t errlen);
 
+/* The sheet's size for n tiles of at most tw x th pixels (and columns used): what
+ * umb_contact_sheet allocates, known before the tiles exist. -1 if it does not fit an int. */
+int umb_contact_sheet_size(int n, int tw, int th, int titled, int *cols, int *width,
+                           int *height);
+
 #endif

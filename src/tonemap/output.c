@@ -1,13 +1,11 @@
-/* output.c - atomic writing of the display picture (see output.h). */
+/* output.c - writing the display picture through io/outfile (see output.h). */
 #include "tonemap/output.h"
 
-#include <errno.h>
-#include <fcntl.h>
-#include <signal.h>
 #include <stdio.h>
 #include <string.h>
 #include <strings.h>
-#include <unistd.h>
+
+#include "io/outfile.h"
 
 int umb_output_depth(const char *path, umb_depth *depth)
 {
@@ -26,18 +24,6 @@ int umb_output_depth(const char *path, umb_depth *depth)
     return 0;
 }
 
-/* The temporary file of the write in progress, removed by the signal handler. */
-static char pending[4096];
-static volatile sig_atomic_t have_pending;
-
-static void on_signal(int sig)
-{
-    if (have_pending)
-        unlink(pending);
-    signal(sig, SIG_DFL);
-    raise(sig);
-}
-
 int umb_output_write(const char *path, const umb_picture *p, const char *colorspace,
                      const umb_meta *meta, int nmeta, char *err, size_t errlen)
 {
@@ -46,37 +32,22 @@ int umb_output_write(const char *path, const umb_picture *p, const char *colorsp
         snprintf(err, errlen, "%s: unknown output format (use .png, .jpg, .tif or .exr)", path);
         return -1;
     }
-    if ((size_t)snprintf(pending, sizeof pending, "%s.tmp.%ld", path, (long)getpid()) >=
-        sizeof pending) {
-        snprintf(err, errlen, "%s: path too long", path);
+    /* The temporary is claimed before the (long) encoding, so that the directory is proven
+     * writable first; the signal handlers remove it from then on. */
+    umb_outfile f;
+    if (umb_outfile_open(&f, path, err, errlen) != 0)
         return -1;
-    }
-    /* Claim the name first: this also tells a missing or unwritable directory apart cleanly. */
-    int fd = open(pending, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-    if (fd < 0) {
-        snprintf(err, errlen, "%s: cannot write: %s", path, strerror(errno));
-        return -1;
-    }
-    close(fd);
-    have_pending = 1;
-    void (*old_int)(int) = signal(SIGINT, on_signal);
-    void (*old_term)(int) = signal(SIGTERM, on_signal);
-    void (*old_hup)(int) = signal(SIGHUP, on_signal);
-
-    char why[1024];
-    int rc = umb_oiio_write(path, pending, p->px, p->width, p->height, 3, depth, colorspace, meta,
-                            nmeta, why, sizeof why);
-    if (rc != 0)
-        snprintf(err, errlen, "%s", why);
-    else if (rename(pending, path) != 0) {
-        snprintf(err, errlen, "%s: cannot write: %s", path, strerror(errno));
-        rc = -1;
-    }
-    if (rc != 0)
-        unlink(pending);
-    have_pending = 0;
-    signal(SIGINT, old_int);
-    signal(SIGTERM, old_term);
-    signal(SIGHUP, old_hup);
+    umb_encoded *enc = NULL;
+    int rc = umb_oiio_encode(path, p->px, p->width, p->height, 3, depth, colorspace, meta, nmeta,
+                             &enc, err, errlen);
+    if (rc == 0)
+        rc = umb_outfile_write(&f, umb_encoded_data(enc), umb_encoded_size(enc), err, errlen);
+    umb_encoded_free(enc);
+    if (rc == 0)
+        rc = umb_outfile_finish(&f, err, errlen);
+    umb_outfile *const files[1] = {&f};
+    if (rc == 0)
+        rc = umb_outfile_publish(files, 1, err, errlen);
+    umb_outfile_discard(&f);
     return rc;
 }
