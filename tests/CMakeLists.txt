@@ -25,3 +25,9 @@ endforeach()
 add_executable(umbra-exrcheck exrcheck.c)
 target_link_libraries(umbra-exrcheck PRIVATE umbra_io m)
 set_tests_properties(test_kerr test_kerr_render PROPERTIES LABELS "kerr;extreme")
+
+# Inputs for e2e_tonemap_safety.sh: a tiny EXR declaring a huge picture, a hostile channel name.
+add_executable(tonemap_fixture tonemap_fixture.c)
+target_link_libraries(tonemap_fixture PRIVATE umbra_io)
+set_property(TEST e2e_tonemap_safety APPEND PROPERTY ENVIRONMENT
+  "UMBRA_TONEMAP_FIXTURE=$<TARGET_FILE:tonemap_fixture>")

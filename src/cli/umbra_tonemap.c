@@ -617,16 +617,17 @@ int main(int argc, char **argv)
         return urc;
 
     char err[2048];
-    umb_depth depth;
-    if (umb_output_depth(o.out, &depth) != 0) {
-        fprintf(stderr, "%s: %s: unknown output format (use .png, .jpg, .tif or .exr)\n", prog,
-                o.out);
-        return 2;
-    }
-    /* Before any work: what the output path is, then that it is none of the inputs. */
+    /* Before any work: what the output path is, its format, then that it is no input. */
     if (umb_output_check(o.out, err, sizeof err) != 0) {
         fprintf(stderr, "%s: %s\n", prog, err);
         return 1;
+    }
+    umb_depth depth;
+    if (umb_output_depth(o.out, &depth) != 0) {
+        char q[1024];
+        fprintf(stderr, "%s: %s: unknown output format (use .png, .jpg, .tif or .exr)\n", prog,
+                umb_escape(q, sizeof q, o.out, (size_t)-1));
+        return 2;
     }
     const char *config = NULL;
     if (!o.aov && !(config = find_config(&o, err, sizeof err))) {
