@@ -2,14 +2,21 @@
  * tonemap_units.c - unit tests of the look stage (src/tonemap): colormap round trips (known
  * value -> known colour), false-colour ranges and no-value pixels, the chromaticities -> colour
  * space rule, output formats, and the OCIO bridge against the reference values of the ACES
- * 1.0 SDR/HDR output transforms (docs/tonemap.md; OpenColorIO 2.1.2).
+ * 1.0 SDR/HDR output transforms (docs/tonemap.md; OpenColorIO 2.1.2); the memory estimate and
+ * the encoder's report of an allocation failure.
  */
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "check.h"
 #include "tonemap/bridge.h"
+#include "tonemap/budget.h"
 #include "tonemap/channel_style.h"
 #include "tonemap/colormap.h"
 #include "tonemap/false_colour.h"
@@ -252,6 +259,66 @@ static void test_ocio_bridge(void)
     CHECK(umb_ocio_check(&rq, &res, err, sizeof err) != 0 && strstr(err, "/nonexistent/config"));
 }
 
+/* Bytes of address space in use (VmSize), for an RLIMIT_AS a little above it. */
+static uint64_t vm_size(void)
+{
+    FILE *f = fopen("/proc/self/status", "r");
+    char line[256];
+    unsigned long long kb = 0;
+    while (f && fgets(line, sizeof line, f))
+        if (sscanf(line, "VmSize: %llu kB", &kb) == 1)
+            break;
+    if (f)
+        fclose(f);
+    return (uint64_t)kb * 1024;
+}
+
+static void test_memory(void)
+{
+    /* The 800 KB file of issue 10: 16384x8192, R, G, B. Beauty as PNG: 12 bytes a pixel read,
+     * 12 for the picture, 3 (and a little) for the encoded file, 32 MiB for library scratch. */
+    const umb_exr_header huge = {16384, 8192, 3, 0};
+    const uint64_t n = 16384ull * 8192ull;
+    const uint64_t beauty = umb_tonemap_need(UMB_RUN_BEAUTY, &huge, 0, UMB_DEPTH_UINT8);
+    CHECK(beauty >= 27 * n && beauty < 28 * n + (64u << 20));
+    CHECK(umb_tonemap_need(UMB_RUN_BEAUTY, &huge, 0, UMB_DEPTH_HALF) > beauty);
+    CHECK(umb_tonemap_need(UMB_RUN_SHEET, &huge, 0, UMB_DEPTH_UINT8) > beauty + 12 * n);
+    const umb_exr_header one = {16384, 8192, 1, 1};
+    CHECK(umb_tonemap_need(UMB_RUN_AOV, &one, 1, UMB_DEPTH_UINT8) >
+          umb_tonemap_need(UMB_RUN_AOV, &one, 0, UMB_DEPTH_UINT8) + 12 * n);
+    /* sizes that do not fit say so instead of wrapping */
+    const umb_exr_header wide = {INT32_MAX, INT32_MAX, 1000, 1000};
+    CHECK(umb_tonemap_need(UMB_RUN_BEAUTY, &wide, 0, UMB_DEPTH_UINT16) == UINT64_MAX);
+    CHECK(umb_tonemap_need(UMB_RUN_SHEET, &wide, 0, UMB_DEPTH_UINT8) == UINT64_MAX);
+    CHECK(umb_oiio_encoded_bound(INT32_MAX, INT32_MAX, 3, UMB_DEPTH_UINT16) == SIZE_MAX);
+    CHECK(umb_oiio_encoded_bound(0, 5, 3, UMB_DEPTH_UINT8) == SIZE_MAX);
+
+    /* An allocation failure inside the encoder (std::bad_alloc) comes back as one line naming
+     * the file and the size: in a child whose address space ends 4 MiB above what it uses. */
+    fflush(NULL);
+    pid_t pid = fork();
+    if (pid == 0) {
+        const int w = 2048, h = 2048;
+        float *px = calloc((size_t)w * h * 3, sizeof *px);
+        struct rlimit rl = {vm_size() + (4u << 20), vm_size() + (4u << 20)};
+        if (!px || setrlimit(RLIMIT_AS, &rl) != 0)
+            _exit(3);
+        umb_encoded *enc = NULL;
+        char err[512];
+        int rc = umb_oiio_encode("/nonexistent/a.png", px, w, h, 3, UMB_DEPTH_UINT8, NULL, NULL,
+                                 0, &enc, err, sizeof err);
+        int ok = rc != 0 && !enc &&
+                 strstr(err, "/nonexistent/a.png: out of memory encoding the picture "
+                             "(4194304 pixels, 13 MiB)");
+        if (!ok)
+            fprintf(stderr, "encoder out of memory: rc %d: %s\n", rc, err);
+        _exit(ok ? 0 : 1);
+    }
+    int status = 0;
+    CHECK(pid > 0 && waitpid(pid, &status, 0) == pid && WIFEXITED(status) &&
+          WEXITSTATUS(status) == 0);
+}
+
 int main(void)
 {
     test_colormaps();
@@ -259,5 +326,6 @@ int main(void)
     test_source_space();
     test_output_and_picture();
     test_ocio_bridge();
+    test_memory();
     CHECK_DONE();
 }
