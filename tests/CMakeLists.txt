@@ -44,5 +44,12 @@ add_library(umbra-signal-in-write SHARED signal_in_write.c)
 target_link_libraries(umbra-signal-in-write PRIVATE ${CMAKE_DL_LIBS})
 set_property(TEST e2e_signals APPEND PROPERTY ENVIRONMENT
   "UMBRA_SIGNAL_IN_WRITE=$<TARGET_FILE:umbra-signal-in-write>")
-set_property(TEST e2e_output_paths e2e_disk_full e2e_signals APPEND PROPERTY LABELS safety)
+set_property(TEST e2e_output_paths e2e_disk_full e2e_signals e2e_tonemap_safety e2e_hostile_exr
+  APPEND PROPERTY LABELS safety)
 set_tests_properties(e2e_output_paths e2e_disk_full e2e_signals PROPERTIES TIMEOUT 300)
+
+# Inputs for e2e_tonemap_safety.sh: a tiny EXR declaring a huge picture, a hostile channel name.
+add_executable(tonemap_fixture tonemap_fixture.c)
+target_link_libraries(tonemap_fixture PRIVATE umbra_io)
+set_property(TEST e2e_tonemap_safety APPEND PROPERTY ENVIRONMENT
+  "UMBRA_TONEMAP_FIXTURE=$<TARGET_FILE:tonemap_fixture>")
