@@ -51,7 +51,13 @@ for k in wide escape escape-lib; do
   [[ $k == wide ]] && expect "render $k" "536870913 x 2 pixels"
   [[ $k == escape* ]] && { no_control "render $k"; expect "render $k" '\x1b]0;PWNED\x07'; }
   refused "tonemap $k" "$UMBRA_TONEMAP" "$T/$k.exr" -o "$T/out/t.png"
-  [[ $k == wide ]] && expect "tonemap $k" "at most 178956970 pixels wide"
+  # umbra-tonemap sizes its whole pipeline from the header first, so it refuses by memory
+  [[ $k == wide ]] && expect "tonemap $k" "536870913x2 image with 3 channels needs"
+  if [[ $k == wide ]]; then   # past its own estimate, the reader still refuses the width
+    refused "tonemap $k (1T)" env UMBRA_MEMORY_LIMIT=1T "$UMBRA_TONEMAP" "$T/$k.exr" \
+      -o "$T/out/t.png"
+    expect "tonemap $k (1T)" "at most 178956970 pixels wide"
+  fi
   [[ $k == escape* ]] && { no_control "tonemap $k"; expect "tonemap $k" '\x1b]0;PWNED\x07'; }
   refused "plate world $k" "$UMBRA_PLATE" "$T/$k.exr" --for "$T/small.exr" --size 64x32 \
     -o "$T/out/p.exr"
@@ -67,7 +73,7 @@ scene "$T/big.exr"
 refused "render sky.map big (1G)" "$UMBRA_RENDER" "$T/map.yaml" --quiet
 expect "render big" "big.exr: reading 3 channels of 16384x8192 needs 1.5 GiB of memory"
 refused "tonemap big (1G)" "$UMBRA_TONEMAP" "$T/big.exr" -o "$T/out/t.png"
-expect "tonemap big" "big.exr: reading 3 channels of 16384x8192 needs 1.5 GiB of memory"
+expect "tonemap big" "big.exr: tone-mapping of its 16384x8192 image with 3 channels needs"
 refused "plate world big (1G)" "$UMBRA_PLATE" "$T/big.exr" --for "$T/small.exr" --size 64x32 \
   -o "$T/out/p.exr"
 expect "plate big" "needs 1.5 GiB of memory"
