@@ -39,6 +39,7 @@
 #include <sys/stat.h>
 #include <time.h>
 
+#include "io/outfile.h"
 #include "physics/constants.h"
 #include "physics/disk.h"
 #include "physics/geodesic.h"
@@ -976,12 +977,37 @@ static int mkdirs(const char *path)
     return mkdir(buf, 0777) != 0 && errno != EEXIST ? -1 : 0;
 }
 
+/* Writes both reports through hidden temporaries and renames them into place together. */
+static int publish_reports(const char *csv_path, const char *csv, size_t csv_len,
+                           const char *md_path, const char *md, size_t md_len, char *err,
+                           size_t errlen)
+{
+    umb_outfile a, b;
+    umb_outfile *both[2] = {&a, &b};
+    if (umb_outfile_open(&a, csv_path, err, errlen) != 0)
+        return -1;
+    if (umb_outfile_open(&b, md_path, err, errlen) != 0) {
+        umb_outfile_discard(&a);
+        return -1;
+    }
+    if (umb_outfile_write(&a, csv, csv_len, err, errlen) != 0 ||
+        umb_outfile_write(&b, md, md_len, err, errlen) != 0 ||
+        umb_outfile_finish(&a, err, errlen) != 0 || umb_outfile_finish(&b, err, errlen) != 0 ||
+        umb_outfile_publish(both, 2, err, errlen) != 0) {
+        umb_outfile_discard(&a);
+        umb_outfile_discard(&b);
+        return -1;
+    }
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     long nrays = 20000, kerr_rays = -1; /* -1: as many as --rays */
     int quick = 0, scene = 1, repeat = 3, kerr = 1;
     uint64_t seed = 20240601;
     const char *out = "validation/results";
+    umb_signals_install();
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--quick"))
             quick = 1;
@@ -1038,13 +1064,24 @@ int main(int argc, char **argv)
         fprintf(stderr, PROG ": cannot create %s: %s\n", out, strerror(errno));
         return 1;
     }
-    char path[4096];
-    snprintf(path, sizeof path, "%s/work-precision.csv", out);
-    FILE *csv = fopen(path, "w");
-    snprintf(path, sizeof path, "%s/work-precision.md", out);
-    FILE *md = fopen(path, "w");
+    /* Both reports are built in memory and published together at the end (outfile.h), so an
+     * interrupted or failed study leaves the previous reports as they were. */
+    char csv_path[4096], md_path[4096], err[1024];
+    snprintf(csv_path, sizeof csv_path, "%s/work-precision.csv", out);
+    snprintf(md_path, sizeof md_path, "%s/work-precision.md", out);
+    const char *const outs[2] = {csv_path, md_path};
+    if (umb_output_check(csv_path, err, sizeof err) != 0 ||
+        umb_output_check(md_path, err, sizeof err) != 0 ||
+        umb_output_check_distinct(outs, 2, NULL, 0, err, sizeof err) != 0) {
+        fprintf(stderr, PROG ": %s\n", err);
+        return 1;
+    }
+    char *csv_text = NULL, *md_text = NULL;
+    size_t csv_len = 0, md_len = 0;
+    FILE *csv = open_memstream(&csv_text, &csv_len);
+    FILE *md = open_memstream(&md_text, &md_len);
     if (!csv || !md) {
-        fprintf(stderr, PROG ": cannot write into %s\n", out);
+        fprintf(stderr, PROG ": out of memory for the reports\n");
         return 1;
     }
     fprintf(csv, "set,method,param,rays,seconds,us_per_ray,steps_per_ray,unresolved,wrong,"
@@ -1105,8 +1142,14 @@ int main(int argc, char **argv)
     }
     if (kerr && run_kerr(csv, md, kerr_rays, seed, repeat, quick, scene) != 0)
         return 1;
-    fclose(csv);
-    fclose(md);
+    const int closed = fclose(csv) | fclose(md);
+    if (closed != 0 || publish_reports(csv_path, csv_text, csv_len, md_path, md_text, md_len,
+                                       err, sizeof err) != 0) {
+        fprintf(stderr, PROG ": %s\n", closed ? "out of memory for the reports" : err);
+        free(csv_text), free(md_text);
+        return 1;
+    }
+    free(csv_text), free(md_text);
     for (int c = 0; c < NCAMERAS; c++)
         umb_scene_free(&cams[c].sc);
     free(rays), free(ref), free(res), free(scratch);
