@@ -10,7 +10,7 @@ for ch in $("$UMBRA_RENDER" --channels | sed -n 's/^| `\([A-Za-z_.]*\)` |.*/\1/p
   grep -q "$ch" "$UMBRA_SOURCE_DIR/docs/aovs.md" || fail "docs/aovs.md lacks $ch"
 done
 pass "channels documented"
-for f in scene camera aovs physics index; do
+for f in scene camera aovs physics index safety; do
   [ -s "$UMBRA_SOURCE_DIR/docs/$f.md" ] || fail "docs/$f.md missing"
 done
 finish
