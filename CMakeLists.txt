@@ -12,6 +12,17 @@ set(CMAKE_C_FLAGS_RELEASE "-O3")
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 add_compile_definitions(_POSIX_C_SOURCE=200809L)
 
+# -DUMBRA_SANITIZE=ON: AddressSanitizer (leaks included) and UndefinedBehaviorSanitizer for
+# every target, C and the C++ bridge alike; any report ends the program with a failure so that
+# the suite fails (CI runs it in a second build folder, build-asan).
+option(UMBRA_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+if(UMBRA_SANITIZE)
+  set(UMBRA_SANITIZE_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer
+      -fno-sanitize-recover=undefined -g)
+  add_compile_options(${UMBRA_SANITIZE_FLAGS})
+  add_link_options(${UMBRA_SANITIZE_FLAGS})
+endif()
+
 find_package(OpenMP REQUIRED COMPONENTS C)
 find_package(PkgConfig REQUIRED)
 # pkg-config imported targets sidestep the Debian 12 CMake-config packaging bugs.
@@ -60,6 +71,41 @@ include(GNUInstallDirs)
 install(TARGETS umbra-render umbra-plate RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 enable_testing()
+
+# The fuzz tests (label "fuzz", tests/fuzz/) need clang with libFuzzer; the main build keeps
+# its compiler and builds them in a clang sub-build at test time. Without clang they are
+# skipped, and the rest of the suite runs as before.
+option(UMBRA_FUZZ "Register the libFuzzer tests when clang with libFuzzer is available" ON)
+set(UMBRA_FUZZ_SECONDS 60 CACHE STRING "Seconds each fuzz test fuzzes for")
+set(UMBRA_FUZZ_CC "")
+if(UMBRA_FUZZ)
+  find_program(UMBRA_FUZZ_CLANG NAMES clang clang-14 clang-15 clang-16 clang-17)
+  if(UMBRA_FUZZ_CLANG)
+    # The same flags as the harnesses', on a one-line harness: clang without compiler-rt's
+    # libFuzzer (Debian: libclang-rt-14-dev) fails here, not in the middle of ctest.
+    set(_probe_dir ${CMAKE_BINARY_DIR}/CMakeFiles/fuzz-probe)
+    file(WRITE ${_probe_dir}/probe.c
+         "#include <stddef.h>\n#include <stdint.h>\n"
+         "int LLVMFuzzerTestOneInput(const uint8_t *d, size_t n) { return d && n > 1 && d[0] == 1; }\n")
+    execute_process(
+      COMMAND ${UMBRA_FUZZ_CLANG} -fsanitize=fuzzer,address,undefined ${_probe_dir}/probe.c
+              -o ${_probe_dir}/probe
+      RESULT_VARIABLE _probe_rc OUTPUT_QUIET ERROR_VARIABLE _probe_err)
+    if(_probe_rc EQUAL 0)
+      set(UMBRA_FUZZ_CC ${UMBRA_FUZZ_CLANG})
+      message(STATUS "fuzz: ${UMBRA_FUZZ_CLANG} has libFuzzer: fuzz tests registered "
+                     "(label fuzz, ${UMBRA_FUZZ_SECONDS} s each)")
+    else()
+      string(REGEX REPLACE "\n.*" "" _probe_err "${_probe_err}")
+      message(STATUS "fuzz: ${UMBRA_FUZZ_CLANG} cannot link -fsanitize=fuzzer (${_probe_err}); "
+                     "fuzz tests skipped (Debian: apt-get install libclang-rt-14-dev)")
+    endif()
+  else()
+    message(STATUS "fuzz: no clang found: fuzz tests skipped (Debian: apt-get install clang)")
+  endif()
+else()
+  message(STATUS "fuzz: UMBRA_FUZZ=OFF: fuzz tests skipped")
+endif()
 add_subdirectory(src/tonemap)
 install(TARGETS umbra-tonemap RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 add_subdirectory(tests)

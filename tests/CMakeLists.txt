@@ -25,3 +25,21 @@ endforeach()
 add_executable(umbra-exrcheck exrcheck.c)
 target_link_libraries(umbra-exrcheck PRIVATE umbra_io m)
 set_tests_properties(test_kerr test_kerr_render PROPERTIES LABELS "kerr;extreme")
+
+# Fuzz tests (label fuzz): a clang sub-build of tests/fuzz/ (fixture fuzz_build), then each
+# harness replays its regressions and fuzzes for UMBRA_FUZZ_SECONDS. `ctest -LE fuzz` skips
+# them all; none are registered without clang and libFuzzer (CMakeLists.txt says which).
+if(UMBRA_FUZZ_CC)
+  set(UMBRA_FUZZ_RUN ${CMAKE_SOURCE_DIR}/tests/fuzz/run.sh)
+  add_test(NAME fuzz_build COMMAND bash ${UMBRA_FUZZ_RUN} build ${CMAKE_SOURCE_DIR}
+           ${CMAKE_BINARY_DIR} ${UMBRA_FUZZ_CC})
+  set_tests_properties(fuzz_build PROPERTIES LABELS fuzz FIXTURES_SETUP fuzz_harnesses
+                       TIMEOUT 900)
+  foreach(name scene_text scene_set exr_read)
+    add_test(NAME fuzz_${name} COMMAND bash ${UMBRA_FUZZ_RUN} fuzz ${CMAKE_SOURCE_DIR}
+             ${CMAKE_BINARY_DIR} ${name} ${UMBRA_FUZZ_SECONDS})
+    math(EXPR _fuzz_timeout "${UMBRA_FUZZ_SECONDS} + 180")
+    set_tests_properties(fuzz_${name} PROPERTIES LABELS fuzz FIXTURES_REQUIRED fuzz_harnesses
+                         TIMEOUT ${_fuzz_timeout})
+  endforeach()
+endif()
