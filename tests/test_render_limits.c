@@ -10,22 +10,15 @@
 #include <string.h>
 #include <time.h>
 
-static int failures;
+#include "check.h"
 
-#define CHECK(cond)                                                                            \
-    do {                                                                                       \
-        if (!(cond)) {                                                                         \
-            fprintf(stderr, "%s:%d: CHECK failed: %s\n", __FILE__, __LINE__, #cond);           \
-            failures++;                                                                        \
-        }                                                                                      \
-    } while (0)
 
 #define CHECK_HAS(msg, needle)                                                                 \
     do {                                                                                       \
         if (!strstr(msg, needle)) {                                                            \
             fprintf(stderr, "%s:%d: message lacks \"%s\": %s\n", __FILE__, __LINE__, needle,   \
                     msg);                                                                      \
-            failures++;                                                                        \
+            check_failures++;                                                                  \
         }                                                                                      \
     } while (0)
 
@@ -38,7 +31,7 @@ static int load(const char *const *sets, int nsets, umb_scene *sc)
     char err[1024];
     if (umb_scene_load_string(SMALL, "small", sets, nsets, sc, err, sizeof err)) {
         fprintf(stderr, "scene refused: %s\n", err);
-        failures++;
+        check_failures++;
         return -1;
     }
     return 0;
@@ -173,10 +166,5 @@ int main(void)
     test_huge_image_refused();
     test_limit_env();
     test_incomplete_estimate();
-    if (failures) {
-        fprintf(stderr, "test_render_limits: %d check(s) failed\n", failures);
-        return 1;
-    }
-    printf("test_render_limits: all checks passed\n");
-    return 0;
+    CHECK_DONE();
 }

@@ -10,15 +10,8 @@
 #include <string.h>
 #include <time.h>
 
-static int failures;
+#include "check.h"
 
-#define CHECK(cond)                                                                            \
-    do {                                                                                       \
-        if (!(cond)) {                                                                         \
-            fprintf(stderr, "%s:%d: CHECK failed: %s\n", __FILE__, __LINE__, #cond);           \
-            failures++;                                                                        \
-        }                                                                                      \
-    } while (0)
 
 /* A growing text buffer. */
 typedef struct {
@@ -67,25 +60,25 @@ static void expect_refused_at(int line, const char *scene, const char *name,
     const double dt = (double)(clock() - t0) / CLOCKS_PER_SEC;
     if (!rc) {
         fprintf(stderr, "%s:%d: load succeeded, expected a refusal\n", __FILE__, line);
-        failures++;
+        check_failures++;
         umb_scene_free(&s);
         return;
     }
     if (dt > max_s) {
         fprintf(stderr, "%s:%d: refusal took %.2f s (at most %.2f): %s\n", __FILE__, line, dt,
                 max_s, err);
-        failures++;
+        check_failures++;
     }
     if (!printable(err)) {
         fprintf(stderr, "%s:%d: message holds a control byte\n", __FILE__, line);
-        failures++;
+        check_failures++;
     }
     va_list ap;
     va_start(ap, max_s);
     for (const char *needle; (needle = va_arg(ap, const char *));)
         if (!strstr(err, needle)) {
             fprintf(stderr, "%s:%d: message lacks \"%s\": %s\n", __FILE__, line, needle, err);
-            failures++;
+            check_failures++;
         }
     va_end(ap);
     printf("refused in %.3f s: %s\n", dt, err);
@@ -185,10 +178,5 @@ int main(void)
     test_far_duplicates();
     test_value_cap();
     test_escapes();
-    if (failures) {
-        fprintf(stderr, "test_scene_hostile: %d check(s) failed\n", failures);
-        return 1;
-    }
-    printf("test_scene_hostile: all checks passed\n");
-    return 0;
+    CHECK_DONE();
 }

@@ -78,8 +78,8 @@ uint64_t umb_tonemap_need(umb_run_kind kind, const umb_exr_header *h, int legend
     const int64_t w = h->width, ht = h->height;
     /* OCIO's slices and the libraries' small buffers, then every channel of the part as
      * floats, which umb_exr_read keeps for the whole run */
-    uint64_t need = add((uint64_t)32 << 20, mul(mul(mul((uint64_t)w, (uint64_t)ht), (uint64_t)h->nchannels),
-                        sizeof(float)));
+    const uint64_t samples = mul(mul((uint64_t)w, (uint64_t)ht), (uint64_t)h->nchannels);
+    uint64_t need = add((uint64_t)32 << 20, mul(samples, sizeof(float)));
     switch (kind) {
     case UMB_RUN_BEAUTY:
         need = add(need, add(picture(w, ht), encoded(w, ht, depth)));
