@@ -14,11 +14,14 @@ bg() { set -m; "$@" & pid=$!; set +m; }
 
 no_temps() { ! ls -A "$T" | grep -q '\.tmp\.'; }
 
-# while rendering: the scene takes about 2 s; the signal comes after 0.5 s
+# while rendering: the signal comes after 0.5 s into a render of a minute or more (the handlers
+# are installed first thing, so a signal before that still ends the run with 128 + N and no
+# file); the test must not depend on how fast the machine renders
+long=(--set image.width=1920 --set image.height=1080 --set image.samples=16)
 slow=(--set image.width=320 --set image.height=180)
 for sig in INT TERM HUP; do
   n=$(kill -l "$sig")
-  bg "$UMBRA_RENDER" "$S" "${slow[@]}" -o "$T/r$sig.exr" --stats "$T/r$sig.json" --quiet 2> "$T/err"
+  bg "$UMBRA_RENDER" "$S" "${long[@]}" -o "$T/r$sig.exr" --stats "$T/r$sig.json" --quiet 2> "$T/err"
   sleep 0.5
   kill -"$sig" "$pid"
   wait "$pid"
@@ -47,8 +50,8 @@ for sig in INT TERM HUP; do
     || fail "plate, SIG$sig while writing: status $rc, left: $(ls -A "$T" | grep "p$sig\|tmp")"
 done
 
-# plate while filling (a big plate: about a second of work)
-bg "$UMBRA_PLATE" "$T/world.exr" --inclination 80 --size 4096x2048 -o "$T/pbig.exr" 2> "$T/err"
+# plate while filling (a big plate: several seconds of work on a fast machine)
+bg "$UMBRA_PLATE" "$T/world.exr" --inclination 80 --size 8192x4096 -o "$T/pbig.exr" 2> "$T/err"
 sleep 0.3
 kill -TERM "$pid"
 wait "$pid"

@@ -150,14 +150,12 @@ fi
 (trap '' HUP; exec "$TM" "$T/big.exr" -o "$T/sig/h.tif") 2> "$T/sig_hup.err" &
 pid=$!
 if wait_temp "$T/sig"; then
-  kill -HUP "$pid"; sleep 0.3
-  if kill -0 "$pid" 2> /dev/null; then
-    pass "a HUP ignored by the parent stays ignored"
-  else
-    fail "ignored HUP ended the run: $(cat "$T/sig_hup.err")"
-  fi
-  kill -TERM "$pid" 2> /dev/null; wait "$pid"
-  [ -z "$(ls -A "$T/sig")" ] && pass "then TERM: nothing left" || fail "left: $(ls -A "$T/sig")"
+  # the run must finish as if nothing happened, however fast the machine encodes
+  kill -HUP "$pid"; wait "$pid"; rc=$?
+  [ "$rc" = 0 ] && [ -f "$T/sig/h.tif" ] && [ "$(ls -A "$T/sig")" = h.tif ] \
+    && pass "a HUP ignored by the parent stays ignored: rc 0, h.tif published" \
+    || fail "ignored HUP: rc $rc, $(ls -A "$T/sig" | tr '\n' ' ') $(cat "$T/sig_hup.err")"
+  rm -f "$T/sig/h.tif"
 else
   kill "$pid" 2> /dev/null; wait "$pid"; fail "no temporary appeared during the HUP run"
 fi
