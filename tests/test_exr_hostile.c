@@ -21,18 +21,6 @@
 #define UMBRA_BINARY_DIR "/tmp"
 #endif
 
-/* Sanitizer runtimes reserve terabytes of address space: no RLIMIT_AS under them. */
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#define UNDER_SANITIZER 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(memory_sanitizer) || \
-    __has_feature(thread_sanitizer)
-#define UNDER_SANITIZER 1
-#endif
-#endif
-#ifndef UNDER_SANITIZER
-#define UNDER_SANITIZER 0
-#endif
 
 #define CHECK_HAS(err, text)                                                                 \
     do {                                                                                     \

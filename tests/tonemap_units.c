@@ -295,6 +295,8 @@ static void test_memory(void)
 
     /* An allocation failure inside the encoder (std::bad_alloc) comes back as one line naming
      * the file and the size: in a child whose address space ends 4 MiB above what it uses. */
+    if (UNDER_SANITIZER)
+        return;
     fflush(NULL);
     pid_t pid = fork();
     if (pid == 0) {
