@@ -48,106 +48,14 @@
  */
 #include "physics/analytic.h"
 
-#include <float.h>
 #include <math.h>
 
 #include "physics/constants.h"
+#include "physics/elliptic.h"
 #include "physics/schwarzschild.h"
 
 #define SQRT3 1.7320508075688772935
 #define SQRT27 5.1961524227066318806 /* = 3 sqrt 3 */
-
-/* ---------------------------------------------------------------------------------------- */
-/* Special functions                                                                         */
-
-/* (3r)^(-1/6) with r = 2^-53, the relative truncation error Carlson (1995) allows. */
-#define UMB_RF_QSCALE 379.82022430228585
-
-double umb_carlson_rf(double x, double y, double z)
-{
-    /* Carlson (1995), algorithm for R_F: duplicate x -> (x + lambda)/4 until the arguments
-     * agree to (3r)^(1/6), then the fifth-order series in the elementary symmetric functions
-     * E2, E3 of the scaled deviations; relative error below r = 2^-53 after truncation. */
-    const double a0 = (x + y + z) / 3.0;
-    double q = fmax(fabs(a0 - x), fmax(fabs(a0 - y), fabs(a0 - z))) * UMB_RF_QSCALE;
-    double a = a0, xm = x, ym = y, zm = z, scale = 1.0; /* scale = 4^-n */
-    for (int n = 0; n < 100 && scale * q >= fabs(a); n++) {
-        const double sx = sqrt(xm), sy = sqrt(ym), sz = sqrt(zm);
-        const double lam = sx * (sy + sz) + sy * sz;
-        xm = 0.25 * (xm + lam);
-        ym = 0.25 * (ym + lam);
-        zm = 0.25 * (zm + lam);
-        a = 0.25 * (a + lam);
-        scale *= 0.25;
-    }
-    const double X = (a0 - x) * scale / a, Y = (a0 - y) * scale / a, Z = -(X + Y);
-    const double e2 = X * Y - Z * Z, e3 = X * Y * Z;
-    return (1.0 - e2 / 10.0 + e3 / 14.0 + e2 * e2 / 24.0 - 3.0 * e2 * e3 / 44.0) / sqrt(a);
-}
-
-/* sn, cn, dn by the arithmetic-geometric mean (Abramowitz and Stegun 16.4.2-16.4.3): a0 = 1,
- * b0 = k', c0 = k; phi_N = 2^N a_N w; phi_{n-1} = (phi_n + asin(c_n sin(phi_n) / a_n)) / 2;
- * sn = sin phi_0, cn = cos phi_0. c_{n+1} = c_n^2 / (4 a_{n+1}) avoids the cancellation in
- * (a_n - b_n)/2; dn = sqrt(cn^2 + m1 sn^2) avoids the one in 1 - m sn^2. */
-static void jacobi_agm(double w, double m, double m1, double *sn, double *cn, double *dn)
-{
-    if (m <= 0.0) {
-        *sn = sin(w), *cn = cos(w), *dn = 1.0;
-        return;
-    }
-    if (m1 <= 0.0) {
-        *sn = tanh(w), *cn = *dn = 1.0 / cosh(w);
-        return;
-    }
-    double a[40], c[40];
-    a[0] = 1.0;
-    c[0] = sqrt(m);
-    double bn = sqrt(m1);
-    int n = 0;
-    while (n < 39 && c[n] > DBL_EPSILON * a[n]) {
-        const double an = 0.5 * (a[n] + bn);
-        bn = sqrt(a[n] * bn);
-        c[n + 1] = 0.25 * c[n] * c[n] / an;
-        a[n + 1] = an;
-        n++;
-    }
-    double phi = ldexp(a[n] * w, n);
-    for (int j = n; j >= 1; j--)
-        phi = 0.5 * (phi + asin(c[j] / a[j] * sin(phi)));
-    const double s = sin(phi), co = cos(phi);
-    *sn = s, *cn = co, *dn = sqrt(co * co + m1 * s * s);
-}
-
-void umb_jacobi(double w, double m, double m1, double kk, double *sn, double *cn, double *dn)
-{
-    if (!(m > 0.0) || !(m1 > 0.0) || !isfinite(kk)) {
-        jacobi_agm(w, m, m1, sn, cn, dn);
-        return;
-    }
-    /* Reduce to [0, K] with sn(w + 2K) = -sn w, cn(w + 2K) = -cn w, sn(2K - w) = sn w,
-     * cn(2K - w) = -cn w (A&S 16.8), then to [0, K/2] with sn(K - t) = cd t,
-     * cn(K - t) = k' sd t, dn(K - t) = k' nd t (A&S 16.8.1). */
-    double ssign = 1.0, csign = 1.0;
-    if (w < 0.0)
-        w = -w, ssign = -1.0;
-    const double p4 = 4.0 * kk;
-    if (w >= p4)
-        w -= p4 * floor(w / p4);
-    if (w >= 2.0 * kk)
-        w -= 2.0 * kk, ssign = -ssign, csign = -csign;
-    if (w > kk)
-        w = 2.0 * kk - w, csign = -csign;
-    double s, c, d;
-    if (w > 0.5 * kk) {
-        double st, ct, dt;
-        jacobi_agm(kk - w, m, m1, &st, &ct, &dt);
-        const double kp = sqrt(m1);
-        s = ct / dt, c = kp * st / dt, d = kp / dt;
-    } else {
-        jacobi_agm(w, m, m1, &s, &c, &d);
-    }
-    *sn = ssign * s, *cn = csign * c, *dn = d;
-}
 
 /* ---------------------------------------------------------------------------------------- */
 /* The orbit of one impact parameter                                                         */

@@ -28,19 +28,9 @@
 #ifndef UMBRA_ANALYTIC_H
 #define UMBRA_ANALYTIC_H
 
+#include "physics/elliptic.h" /* umb_carlson_rf, umb_jacobi (used here and by the tests) */
 #include "physics/geodesic.h"
 
 void umb_trace_analytic(const umb_ray *ray, const umb_trace_opts *opts, umb_trace_result *res);
-
-/* Carlson's symmetric integral R_F(x, y, z) = 1/2 int_0^inf dt / sqrt((t+x)(t+y)(t+z)) for
- * x, y, z >= 0, at most one of them zero (Carlson 1995, algorithm 1; DLMF 19.16.1, 19.36.1).
- * Relative error ~ 1e-16. */
-double umb_carlson_rf(double x, double y, double z);
-
-/* Jacobi elliptic functions sn, cn, dn of argument w and parameter m = k^2 in [0, 1], with
- * m1 = 1 - m passed separately so that m -> 1 loses nothing (Abramowitz and Stegun 16.4,
- * arithmetic-geometric mean, after reduction to [0, K/2] by the quarter-period identities
- * A&S 16.8). kk is the complete integral K(m), as umb_carlson_rf(0, m1, 1) gives it. */
-void umb_jacobi(double w, double m, double m1, double kk, double *sn, double *cn, double *dn);
 
 #endif
