@@ -1,0 +1,458 @@
+/*
+ * kerr_exact.c - the closed-form Kerr null geodesic (see kerr_exact.h).
+ *
+ * Radial motion. R(r) = r^4 + A r^2 + B r + C with A = a^2 - eta - lambda^2,
+ * B = 2 (eta + (lambda - a)^2), C = -a^2 eta (GL eqs. 5, 93). It factors as
+ * (r^2 + 2 z r + alpha)(r^2 - 2 z r + beta) with y = z^2 the largest root of the resolvent cubic
+ * 16 y^3 + 8 A y^2 + (A^2 - 4 C) y - B^2 / 4 = 0 (Ferrari; the same z as GL eq. 95), so the
+ * roots are -z +- sqrt(z^2 - alpha) and z +- sqrt(z^2 - beta) (GL eq. 96). Each pair is taken
+ * with the stable quadratic formula (the larger by the sum, the smaller as the product over it),
+ * so the small root ~a^2 eta / B of a -> 0 keeps its relative precision.
+ *
+ * In each class the radial integral is a Legendre integral of the first kind and r a Moebius
+ * function of a Jacobi function of the phase w, linear in Mino time through turning points
+ * (Byrd and Friedman 1971, 258.00 and 260.00; GL eqs. B35-B46 and B55-B75):
+ *   FALL, TURN (r >= r4):  sn^2 w = (r31 (r - r4)) / (r41 (r - r3)),
+ *       k^2 = r32 r41 / (r31 r42), dw/dsigma = sqrt(r31 r42) / 2,
+ *       r = r3 + r43 / (1 - (r41/r31) sn^2 w)                               (GL B46);
+ *   COMPLEX2 (r > r2): cn w = (A (r - r1) - B (r - r2)) / (A (r - r1) + B (r - r2)),
+ *       A = |r2 - r3|, B = |r1 - r3|, k^2 = ((A + B)^2 - r21^2) / (4 A B), dw/dsigma = sqrt(A B),
+ *       r = ((B r2 - A r1) + (B r2 + A r1) cn w) / ((B - A) + (B + A) cn w)   (GL B75).
+ * The backward ray from a camera moving inward decreases w (FALL, TURN: through w = 0, the
+ * turning point r4, on to the escape at -w_inf).
+ *
+ * Angular motion. With mu = cos theta, (dmu/dtau)^2 = (u+ - mu^2)(B_th + a^2 mu^2) (GL eq. 11
+ * rewritten with A_th = a^2 u+, B_th = -a^2 u-). mu = sqrt(u+) t with
+ *     tau(t) = t R_F(B (1 - t^2), B + A t^2, B)                 (Mino time from the equator),
+ * and inversely t = sqrt(B / (A + B)) sd(v | A / (A + B)), v = sqrt(A + B) tau (A&S 16.10.2, the
+ * imaginary-modulus transformation of GL eq. 38's sn with negative parameter): v is linear in
+ * Mino time, equatorial crossings sit at v = 2 j K_th, turning points at v = (2 j + 1) K_th.
+ * The angular parts of phi and t (GL eqs. 29-31, G_phi and G_t) over the same stretch:
+ *     int dtau / sin^2 = t R_F(.) + (eta / 3) t^3 R_J(B (1 - t^2), B + A t^2, B, B - eta t^2),
+ *     int a^2 mu^2 dtau = (eta a^2 / 3) t^3 R_D(B (1 - t^2), B + A t^2, B)
+ * (DLMF 19.25.14, 19.25.13 with the homogeneity of R_F, R_J, R_D); both integrands are even
+ * about each turning point, so a crossing at v = 2 j K_th needs only the complete values.
+ */
+#include "physics/kerr_exact.h"
+
+#include <math.h>
+
+#include "physics/constants.h"
+#include "physics/elliptic.h"
+
+double umb_kx_radial_potential(double a, double lambda, double eta, double r)
+{
+    const double p = r * r + a * a - a * lambda, d = r * r - 2.0 * r + a * a;
+    return p * p - d * (eta + (lambda - a) * (lambda - a));
+}
+
+/* The largest real root of y^3 + c2 y^2 + c1 y + c0 (Cardano / Viete), polished by Newton. */
+static double cubic_largest(double c2, double c1, double c0)
+{
+    const double p = c1 - c2 * c2 / 3.0, q = 2.0 * c2 * c2 * c2 / 27.0 - c2 * c1 / 3.0 + c0;
+    const double disc = 0.25 * q * q + p * p * p / 27.0;
+    double x;
+    if (disc <= 0.0 && p < 0.0) {
+        const double s = sqrt(-p / 3.0);
+        const double c = fmax(-1.0, fmin(1.0, -0.5 * q / (s * s * s)));
+        x = 2.0 * s * cos(acos(c) / 3.0);
+    } else {
+        const double sd = sqrt(fmax(disc, 0.0));
+        x = cbrt(-0.5 * q + sd) + cbrt(-0.5 * q - sd);
+    }
+    double y = x - c2 / 3.0;
+    for (int it = 0; it < 4; it++) {
+        const double f = ((y + c2) * y + c1) * y + c0, df = (3.0 * y + 2.0 * c2) * y + c1;
+        if (!(df != 0.0))
+            break;
+        const double dy = f / df;
+        y -= dy;
+        if (fabs(dy) <= 1e-16 * fabs(y))
+            break;
+    }
+    return y;
+}
+
+int umb_kx_radial_roots(double a, double lambda, double eta, umb_kx_roots *ro)
+{
+    const double A = a * a - eta - lambda * lambda;
+    const double B = 2.0 * (eta + (lambda - a) * (lambda - a));
+    const double C = -a * a * eta;
+    if (!isfinite(A + B + C))
+        return -1;
+    /* resolvent 16 y^3 + 8 A y^2 + (A^2 - 4 C) y - B^2/4, divided by 16 */
+    const double y = cubic_largest(0.5 * A, (A * A - 4.0 * C) / 16.0, -B * B / 64.0);
+    if (!(y > 0.0) || !isfinite(y))
+        return -1;
+    const double z = sqrt(y);
+    const double da = -0.5 * A - y + B / (4.0 * z); /* z^2 - alpha */
+    const double db = -0.5 * A - y - B / (4.0 * z); /* z^2 - beta */
+    const double alpha = z * z - da, beta = z * z - db;
+    const double rp = umb_kerr_horizon(a);
+    if (da >= 0.0) {
+        ro->r1 = -z - sqrt(da);
+        ro->r2 = alpha / ro->r1;
+    }
+    if (db >= 0.0) {
+        ro->r4 = z + sqrt(db);
+        ro->r3 = beta / ro->r4;
+        if (da < 0.0)
+            return -1; /* a complex pair below a real pair does not occur for eta >= 0 */
+        ro->cls = ro->r4 >= rp ? UMB_KX_TURN : UMB_KX_FALL;
+    } else {
+        ro->r3 = z;
+        ro->r4 = sqrt(-db);
+        ro->cls = da >= 0.0 ? UMB_KX_COMPLEX2 : UMB_KX_COMPLEX4;
+        if (da < 0.0) { /* -z +- i sqrt(-da) */
+            ro->r1 = -z;
+            ro->r2 = sqrt(-da);
+        }
+    }
+    return 0;
+}
+
+void umb_kx_angular_roots(double a, double lambda, double eta, double *u_plus, double *bigA,
+                          double *bigB)
+{
+    /* A - B = d, A B = eta a^2: the root of larger magnitude by the sum, the other by the
+     * product (no cancellation) */
+    const double d = a * a - eta - lambda * lambda, s = sqrt(d * d + 4.0 * eta * a * a);
+    double A, B;
+    if (d <= 0.0) {
+        B = 0.5 * (s - d);
+        A = B > 0.0 ? eta * a * a / B : 0.0;
+    } else {
+        A = 0.5 * (s + d);
+        B = eta * a * a / A;
+    }
+    *bigA = A, *bigB = B;
+    *u_plus = B > 0.0 ? eta / B : 1.0;
+}
+
+/* ---------------------------------------------------------------------------------------- */
+/* Radial phase                                                                              */
+
+/* Legendre phase w of radius r (r = INFINITY allowed) on a FALL/TURN orbit, r >= r4. */
+static double phase_real(const umb_kx_orbit *o, double r)
+{
+    const umb_kx_roots *q = &o->roots;
+    const double r31 = q->r3 - q->r1, r41 = q->r4 - q->r1, r42 = q->r4 - q->r2, r43 = q->r4 - q->r3;
+    double s2, c2, d2; /* sn^2, cn^2 = 1 - sn^2, dn^2 = 1 - k^2 sn^2, each without cancellation */
+    if (isinf(r)) {
+        s2 = r31 / r41, c2 = r43 / r41, d2 = r43 / r42;
+    } else {
+        const double x = fmax(r - q->r4, 0.0), y = r - q->r3;
+        s2 = r31 * x / (r41 * y);
+        c2 = r43 * (r - q->r1) / (r41 * y);
+        d2 = r43 * (r - q->r2) / (r42 * y);
+    }
+    return sqrt(s2) * umb_carlson_rf(c2, d2, 1.0);
+}
+
+/* Legendre phase w of radius r on a COMPLEX2 orbit, r >= r2; w in [0, 2K). */
+static double phase_complex(const umb_kx_orbit *o, double r)
+{
+    const umb_kx_roots *q = &o->roots;
+    double c, s;
+    if (isinf(r)) {
+        c = (o->aa - o->bb) / (o->aa + o->bb);
+        s = 2.0 * sqrt(o->aa * o->bb) / (o->aa + o->bb);
+    } else {
+        const double x1 = r - q->r1, x2 = fmax(r - q->r2, 0.0), den = o->aa * x1 + o->bb * x2;
+        c = (o->aa * x1 - o->bb * x2) / den;
+        s = 2.0 * sqrt(o->aa * o->bb * x1 * x2) / den;
+    }
+    const double f = s * umb_carlson_rf(c * c, c * c + o->m1 * s * s, 1.0);
+    return c >= 0.0 ? f : 2.0 * o->kk - f;
+}
+
+/* r at phase w, and the Jacobi functions there. */
+static double radius_at_phase(const umb_kx_orbit *o, double w, double *sn, double *cn, double *dn)
+{
+    const umb_kx_roots *q = &o->roots;
+    umb_jacobi(w, o->m, o->m1, o->kk, sn, cn, dn);
+    if (q->cls == UMB_KX_COMPLEX2) {
+        const double c = *cn;
+        return ((o->bb * q->r2 - o->aa * q->r1) + (o->bb * q->r2 + o->aa * q->r1) * c) /
+               ((o->bb - o->aa) + (o->bb + o->aa) * c);
+    }
+    const double r31 = q->r3 - q->r1, r41 = q->r4 - q->r1, r43 = q->r4 - q->r3;
+    /* r - r4 = r41 r43 sn^2 / (r31 cn^2 - r43 sn^2) (GL B46 rearranged) */
+    const double s2 = *sn * *sn, den = r31 * *cn * *cn - r43 * s2;
+    return q->r4 + r41 * r43 * s2 / den;
+}
+
+double umb_kx_radius(const umb_kx_orbit *o, double sigma)
+{
+    double sn, cn, dn;
+    return radius_at_phase(o, o->w_start + o->dirw * o->c_r * sigma, &sn, &cn, &dn);
+}
+
+/* ---------------------------------------------------------------------------------------- */
+/* Angular integrals                                                                         */
+
+/* From the equator to t = cos theta / sqrt(u+) in [-1, 1]: Mino time, int dtau / sin^2 and
+ * int a^2 cos^2 dtau (see the top of the file). */
+static void angular_integrals(const umb_kx_orbit *o, double t, double *g, double *gphi,
+                              double *gt)
+{
+    const double A = o->big_a, B = o->big_b, t2 = t * t;
+    const double x = B * (1.0 - t2), y = B + A * t2;
+    *g = t * umb_carlson_rf(x, y, B);
+    const double t3 = t2 * t;
+    /* B - eta t^2 = B (1 - t^2) + (B - eta) t^2, both terms >= 0 */
+    const double p = x + o->p_pole * t2;
+    *gphi = o->lambda != 0.0 && t != 0.0 ? *g + o->eta / 3.0 * t3 * umb_carlson_rj(x, y, B, p) : *g;
+    *gt = t != 0.0 && o->eta * A > 0.0 ? o->eta * o->a * o->a / 3.0 * t3 * umb_carlson_rd(x, y, B)
+                                       : 0.0;
+}
+
+/* The cumulative angular integrals from v = 0 to phase v: 2j complete halves plus the
+ * incomplete rest (both integrands even about every turning point). */
+static void angular_cumulative(const umb_kx_orbit *o, double v, double *gphi, double *gt)
+{
+    const double kk = o->kk_th;
+    const double j = floor((v + kk) / (2.0 * kk));
+    const double w = v - 2.0 * kk * j; /* in [-K, K) */
+    double t;
+    if (w == 0.0) {
+        t = 0.0;
+    } else {
+        double sn, cn, dn;
+        umb_jacobi(w, o->m_th, o->m1_th, kk, &sn, &cn, &dn);
+        t = fmax(-1.0, fmin(1.0, sqrt(o->m1_th) * sn / dn));
+    }
+    double g, gp, gtt;
+    angular_integrals(o, t, &g, &gp, &gtt);
+    *gphi = 2.0 * j * o->gphi_half + gp;
+    *gt = 2.0 * j * o->gt_half + gtt;
+}
+
+/* ---------------------------------------------------------------------------------------- */
+/* Set-up                                                                                    */
+
+int umb_kx_orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray)
+{
+    const double a = ray->a;
+    if (!(ray->e > 0.0) || !(fabs(a) <= 1.0) || !(ray->u0 >= 0.0))
+        return -1;
+    o->a = a, o->e = ray->e, o->lambda = ray->lambda, o->eta = ray->eta;
+    o->rp = umb_kerr_horizon(a), o->rm = umb_kerr_inner_horizon(a);
+    if (umb_kx_radial_roots(a, o->lambda, o->eta, &o->roots) != 0)
+        return -1;
+    umb_kx_roots *q = &o->roots;
+    double r_o = ray->u0 > 0.0 ? 1.0 / ray->u0 : INFINITY;
+    if (!(r_o > o->rp))
+        return -1;
+    /* moving inward (dr/dsigma < 0): du/dsigma > 0; at infinity always */
+    const int inward = ray->u0 == 0.0 ? 1 : ray->du0 > 0.0 ? 1 : ray->du0 < 0.0 ? 0 : -1;
+
+    if (q->cls == UMB_KX_FALL || q->cls == UMB_KX_TURN) {
+        const double r31 = q->r3 - q->r1, r32 = q->r3 - q->r2, r41 = q->r4 - q->r1,
+                     r42 = q->r4 - q->r2, r43 = q->r4 - q->r3, r21 = q->r2 - q->r1;
+        if (q->cls == UMB_KX_TURN && r_o < q->r4) {
+            if (r_o <= q->r3 + 1e-9 * q->r4)
+                return -1; /* camera inside the photon region: not covered */
+            r_o = q->r4; /* round-off: R(r_o) >= 0 puts the camera at the turning point */
+        }
+        o->m = r32 * r41 / (r31 * r42);
+        o->m1 = r43 * r21 / (r31 * r42);
+        o->kk = umb_carlson_rf(0.0, o->m1, 1.0);
+        o->c_r = 0.5 * sqrt(r31 * r42);
+        const double wo = phase_real(o, r_o), winf = phase_real(o, INFINITY);
+        /* at a turning-point start (r_o = r4, inward unknown) the ray can only go out */
+        const int in = inward == 1 && !(q->cls == UMB_KX_TURN && r_o == q->r4);
+        o->dirw = -1.0;
+        o->w_start = in ? wo : -wo;
+        if (q->cls == UMB_KX_FALL && in) {
+            o->w_end = phase_real(o, o->rp);
+            o->escapes = 0;
+        } else {
+            o->w_end = -winf;
+            o->escapes = 1;
+        }
+        o->rmin = o->escapes ? (in && q->cls == UMB_KX_TURN ? q->r4 : r_o) : o->rp;
+        if (!o->escapes)
+            o->rmin = o->rp;
+    } else if (q->cls == UMB_KX_COMPLEX2) {
+        const double re = q->r3, im = q->r4, r21 = q->r2 - q->r1;
+        o->aa = hypot(re - q->r2, im);
+        o->bb = hypot(re - q->r1, im);
+        const double s = o->aa + o->bb;
+        /* A - B = (r1 - r2)(2 re - r1 - r2) / (A + B): 1 - k^2 = (r21^2 - (A - B)^2) / (4 A B) */
+        const double amb = -r21 * (2.0 * re - q->r1 - q->r2) / s;
+        o->m1 = (r21 - amb) * (r21 + amb) / (4.0 * o->aa * o->bb);
+        o->m = (s - r21) * (s + r21) / (4.0 * o->aa * o->bb);
+        o->kk = umb_carlson_rf(0.0, o->m1, 1.0);
+        o->c_r = sqrt(o->aa * o->bb);
+        const double wo = phase_complex(o, r_o);
+        if (inward == 1) {
+            o->dirw = -1.0;
+            o->w_end = phase_complex(o, o->rp);
+            o->escapes = 0;
+            o->rmin = o->rp;
+        } else {
+            o->dirw = 1.0;
+            o->w_end = phase_complex(o, INFINITY);
+            o->escapes = 1;
+            o->rmin = r_o;
+        }
+        o->w_start = wo;
+    } else {
+        return -1;
+    }
+    o->sigma_end = fmax(0.0, o->dirw * (o->w_end - o->w_start) / o->c_r);
+
+    /* Angular set-up */
+    double up, A, B;
+    umb_kx_angular_roots(a, o->lambda, o->eta, &up, &A, &B);
+    o->big_a = A, o->big_b = B, o->u_plus = up;
+    o->polar_motion = o->eta > 0.0 && B > 0.0;
+    o->phi_dep = 0.0;
+    if (!o->polar_motion) {
+        o->kk_th = o->m_th = o->c_th = o->v_start = 0.0;
+        o->m1_th = 1.0;
+        o->gphi_half = o->gt_half = o->gphi_start = o->gt_start = 0.0;
+        o->p_pole = B;
+        return o->eta == 0.0 ? 0 : -1; /* vortical (eta < 0) rays: not covered */
+    }
+    /* B - eta, the positive root x of x^2 + (eta + a^2 - lambda^2) x - eta lambda^2 = 0 */
+    {
+        const double bq = o->eta + a * a - o->lambda * o->lambda;
+        const double cq = o->eta * o->lambda * o->lambda;
+        const double sq = sqrt(bq * bq + 4.0 * cq);
+        o->p_pole = bq > 0.0 ? 2.0 * cq / (bq + sq) : 0.5 * (sq - bq);
+    }
+    o->m_th = A / (A + B);
+    o->m1_th = B / (A + B);
+    o->c_th = sqrt(A + B);
+    o->kk_th = umb_carlson_rf(0.0, o->m1_th, 1.0);
+    {
+        double g, gp, gt;
+        angular_integrals(o, 1.0, &g, &gp, &gt);
+        o->gphi_half = gp, o->gt_half = gt;
+    }
+    const double mu = ray->n0[2], dmu = ray->dn0[2];
+    double t = mu / sqrt(up);
+    t = fmax(-1.0, fmin(1.0, t));
+    double g, gp, gt;
+    angular_integrals(o, t, &g, &gp, &gt);
+    const double vo = o->c_th * g; /* in [-K, K] */
+    /* moving toward larger mu (dmu/dsigma > 0) on (-K, K); else on (K, 3K) */
+    const int up_dir = dmu > 0.0 || (dmu == 0.0 && mu < 0.0);
+    if (fabs(t) == 1.0) { /* at a turning point: either branch, the phase is +-K */
+        o->v_start = t * o->kk_th;
+        o->gphi_start = t * o->gphi_half, o->gt_start = t * o->gt_half;
+    } else if (up_dir) {
+        o->v_start = vo;
+        o->gphi_start = gp, o->gt_start = gt;
+    } else {
+        o->v_start = 2.0 * o->kk_th - vo;
+        o->gphi_start = 2.0 * o->gphi_half - gp;
+        o->gt_start = 2.0 * o->gt_half - gt;
+    }
+    const double st = sin(ray->theta_o);
+    if (o->lambda == 0.0 && st == 0.0)
+        o->phi_dep = atan2(ray->dn0[1], ray->dn0[0]);
+    return 0;
+}
+
+/* ---------------------------------------------------------------------------------------- */
+/* Along the orbit                                                                           */
+
+/* Radial part of phi: int a (2 r - a lambda) / Delta dsigma from the start to phase w. */
+static double radial_phi(const umb_kx_orbit *o, double w);
+
+/* The sphere point's azimuth change from the start to Mino time sigma with phase v (backward
+ * time: the azimuth moves at -lambda / sin^2 theta). */
+static double angular_phi(const umb_kx_orbit *o, double v, double gphi_v)
+{
+    if (!o->polar_motion)
+        return -o->lambda * (v - o->v_start); /* eta = 0: in the plane, sin = 1 (v = sigma) */
+    if (o->lambda != 0.0)
+        return -o->lambda * (gphi_v - o->gphi_start);
+    /* lambda = 0: the meridian, pi at every pole (turning point) passed after the start */
+    const double kk = o->kk_th;
+    const double passes = floor((v - kk) / (2.0 * kk)) - floor((o->v_start - kk) / (2.0 * kk));
+    return o->phi_dep + UMB_PI * passes;
+}
+
+int umb_kx_crossing(const umb_kx_orbit *o, int n, double *sigma, double *r, double *phi)
+{
+    if (!o->polar_motion)
+        return 0;
+    const double kk = o->kk_th;
+    const double j0 = floor(o->v_start / (2.0 * kk)) + 1.0;
+    const double v = 2.0 * kk * (j0 + n);
+    const double s = (v - o->v_start) / o->c_th;
+    if (!(s < o->sigma_end))
+        return 0;
+    *sigma = s;
+    double sn, cn, dn;
+    const double w = o->w_start + o->dirw * o->c_r * s;
+    *r = radius_at_phase(o, w, &sn, &cn, &dn);
+    if (phi) {
+        const double gphi_v = 2.0 * (j0 + n) * o->gphi_half;
+        *phi = angular_phi(o, v, gphi_v) - radial_phi(o, w);
+    }
+    return 1;
+}
+
+int umb_kx_crossing_count(const umb_kx_orbit *o)
+{
+    if (!o->polar_motion)
+        return 0;
+    const double kk = o->kk_th;
+    const double v_end = o->v_start + o->c_th * o->sigma_end;
+    const double j0 = floor(o->v_start / (2.0 * kk)) + 1.0;
+    const double n = floor(v_end / (2.0 * kk)) - j0 + 1.0;
+    return n > 0.0 ? (int)fmin(n, 1e9) : 0;
+}
+
+double umb_kx_phi(const umb_kx_orbit *o, double sigma)
+{
+    const double v = o->polar_motion ? o->v_start + o->c_th * sigma : sigma;
+    double gphi = 0.0, gt;
+    if (o->polar_motion && o->lambda != 0.0)
+        angular_cumulative(o, v, &gphi, &gt);
+    const double w = o->w_start + o->dirw * o->c_r * sigma;
+    return angular_phi(o, v, gphi) - radial_phi(o, w);
+}
+
+/* int_0^w dw' / (r(w') - r_s) on a FALL/TURN orbit, r_s < r3 (r_s = r+-):
+ *   w / (r4 - r_s) - r43 r41 / (3 (r4 - r_s)^2 r31) sn^3 R_J(cn^2, dn^2, 1, 1 - n sn^2),
+ *   n = (r3 - r_s) r41 / ((r4 - r_s) r31)
+ * (1/(r - r_s) is c0 + c1 / (1 - n sn^2) by GL B46; DLMF 19.25.14 for Pi(n; am w | k^2), whose
+ * first-kind part combines with c0 w; GL B50 and B53 in another arrangement). */
+static double pi_real(const umb_kx_orbit *o, double w, double sn, double cn, double dn, double rs)
+{
+    const umb_kx_roots *q = &o->roots;
+    const double r31 = q->r3 - q->r1, r41 = q->r4 - q->r1, r43 = q->r4 - q->r3;
+    const double r4s = q->r4 - rs, r3s = q->r3 - rs;
+    const double n = r3s * r41 / (r4s * r31);
+    const double s3 = sn * sn * sn;
+    /* 1 - n sn^2 = (r31 (r4s) - r3s r41 sn^2) / (r4s r31) */
+    const double p = 1.0 - n * sn * sn;
+    const double rj = s3 != 0.0 ? umb_carlson_rj(cn * cn, dn * dn, 1.0, p) : 0.0;
+    return w / r4s - r43 * r41 / (3.0 * r4s * r4s * r31) * s3 * rj;
+}
+
+static double radial_phi_at(const umb_kx_orbit *o, double w)
+{
+    if (o->a == 0.0)
+        return 0.0;
+    double sn, cn, dn;
+    umb_jacobi(w, o->m, o->m1, o->kk, &sn, &cn, &dn);
+    const double a = o->a, lam = o->lambda, rp = o->rp, rm = o->rm;
+    /* a (2 r - a lambda) / Delta = d+ / (r - r+) + d- / (r - r-) */
+    const double dp = a * (2.0 * rp - a * lam) / (rp - rm), dm = -a * (2.0 * rm - a * lam) / (rp - rm);
+    if (o->roots.cls == UMB_KX_COMPLEX2)
+        return NAN; /* not yet */
+    return dp * pi_real(o, w, sn, cn, dn, rp) + dm * pi_real(o, w, sn, cn, dn, rm);
+}
+
+static double radial_phi(const umb_kx_orbit *o, double w)
+{
+    /* sigma = dirw (w - w_start) / c_r, so int f dsigma = dirw (P(w) - P(w_start)) / c_r */
+    return o->dirw * (radial_phi_at(o, w) - radial_phi_at(o, o->w_start)) / o->c_r;
+}

@@ -1,0 +1,98 @@
+/*
+ * kerr_exact.h - the closed-form Kerr null geodesic in Mino time (groundwork for a tracer).
+ *
+ * Units G = c = M = 1, spin a in [-1, 1], Boyer-Lindquist coordinates, photon constants per unit
+ * energy: lambda = L/E, eta = Q/E^2 (Bardeen 1973). With Mino time tau (dtau = dlambda_affine
+ * E / Sigma) the motion separates (Carter 1968; Gralla and Lupsasca 2020, "Null geodesics of the
+ * Kerr exterior", PRD 101 044032, hereafter GL, eqs. 2-7):
+ *     (dr/dtau)^2 = R(r) = (r^2 + a^2 - a lambda)^2 - Delta (eta + (lambda - a)^2),
+ *     (dtheta/dtau)^2 = Theta(theta) = eta + a^2 cos^2 theta - lambda^2 cot^2 theta,
+ *     dphi/dtau = a (2 r - a lambda)/Delta + lambda / sin^2 theta,
+ *     dt/dtau = r^2 + 2 r + 4 + 2 r (2 r - a lambda)/Delta - 4 + a^2 cos^2 theta (GL eq. 2,
+ *               regrouped: the radial part r^2 + 2 r (r^2 + a^2 - a lambda)/Delta).
+ * R and Theta are quartics; their roots classify the orbit and every integral along it is an
+ * incomplete elliptic integral (Carlson's R_F, R_D, R_J, elliptic.h), and r(tau), cos theta(tau)
+ * are Jacobi elliptic functions (GL sections IV, V and appendix B; Dexter and Agol 2009).
+ *
+ * The orbit is traced backward from a camera (as kerr.h's umb_kerr_trace): sigma >= 0 is the
+ * backward Mino time per unit E (the tracer's det->mino times the ray's E), and phi, t are
+ * measured from the camera (phi = 0 there, t the time before reception, regularised for a
+ * start at infinity as kerr.c's t_emit: the time from a plane wavefront).
+ */
+#ifndef UMBRA_KERR_EXACT_H
+#define UMBRA_KERR_EXACT_H
+
+#include "physics/kerr.h"
+
+/* Root classes of R(r) (GL section IV.A; their "cases"):
+ *   FALL      four real roots, r4 < r+: nothing turns the ray outside the horizon (case 1);
+ *   TURN      four real roots, r4 >= r+: a turning point at r4 outside the horizon (case 2);
+ *   COMPLEX2  two real roots r1 < r2 < r+ and a complex pair (case 3);
+ *   COMPLEX4  four complex roots (case 4, only for eta < 0). */
+typedef enum { UMB_KX_FALL = 1, UMB_KX_TURN, UMB_KX_COMPLEX2, UMB_KX_COMPLEX4 } umb_kx_class;
+
+/* The four roots of R (depressed: no cubic term, so they sum to zero) and their class. Real
+ * roots in r1 <= r2 <= r3 <= r4; for COMPLEX2, r3 and r4 are the real and imaginary parts
+ * re +- i im, im > 0, stored as r3 = re, r4 = im. Returns 0, or -1 if the quartic could not be
+ * solved (non-finite constants). */
+typedef struct {
+    umb_kx_class cls;
+    double r1, r2, r3, r4;
+} umb_kx_roots;
+int umb_kx_radial_roots(double a, double lambda, double eta, umb_kx_roots *roots);
+
+/* R(r) itself (for checks). */
+double umb_kx_radial_potential(double a, double lambda, double eta, double r);
+
+/* The roots u+- of Theta in u = cos^2 theta (GL eq. 11): u+ = eta / B, u- = -A / a^2, with
+ * A = a^2 u+ >= 0 and B = -a^2 u- > 0 computed without cancellation from A B = eta a^2,
+ * A - B = a^2 - eta - lambda^2 (so a -> 0 is regular: u+ -> eta / (eta + lambda^2)). */
+void umb_kx_angular_roots(double a, double lambda, double eta, double *u_plus, double *bigA,
+                          double *bigB);
+
+/* Everything about one ray that does not depend on where along it one looks. */
+typedef struct {
+    double a, lambda, eta, e;      /* constants; e = the ray's E (sigma = E * tracer Mino time) */
+    double rp, rm;                 /* horizons */
+    umb_kx_roots roots;
+    /* radial: phase w (Legendre argument of the Jacobi form), w = w_start - ws * sigma */
+    double m, m1, kk;              /* parameter k^2, 1 - k^2, K(k^2) */
+    double c_r;                    /* |dw/dsigma| */
+    double w_start, w_end;         /* at the camera and at the end (escape or horizon) */
+    double dirw;                   /* dw/dsigma / c_r = -1 or +1 */
+    double aa, bb;                 /* COMPLEX2: GL's A, B (eq. B58) */
+    int escapes;                   /* 1: ends at infinity, 0: on the horizon */
+    double sigma_end;              /* total backward Mino time */
+    double rmin;                   /* smallest r reached (r+ if captured) */
+    /* angular: phase v = v_start + c_th sigma, cos theta = sqrt(u+) t, t = sqrt(m1_th) sd v */
+    int polar_motion;              /* 0: no equatorial crossings (eta <= 0) */
+    double big_a, big_b, u_plus, p_pole; /* Theta's A, B; u+; B - eta = B (1 - u+) */
+    double m_th, m1_th, kk_th, c_th, v_start;
+    double gphi_half, gt_half;     /* int dsigma/sin^2 theta, int a^2 cos^2 theta dsigma over
+                                      one half-period (equator to turning point) */
+    double gphi_start, gt_start;   /* the same from the equator (v = 0) to the start */
+    double phi_dep;                /* lambda = 0: azimuth the sphere point moves off along */
+} umb_kx_orbit;
+
+/* Sets up the orbit of a backward ray made by umb_kerr_ray_distant or umb_kerr_ray_zamo.
+ * Returns 0, or -1 where the closed form does not cover the ray (E <= 0, |a| = 0 handled,
+ * COMPLEX4 radial class, a ZAMO camera between r2 and r3 of a TURN orbit, non-finite data): a
+ * caller then traces it numerically. */
+int umb_kx_orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray);
+
+/* Radius at backward Mino time sigma in [0, sigma_end] (Jacobi inversion, GL eqs. B46, B75). */
+double umb_kx_radius(const umb_kx_orbit *o, double sigma);
+
+/* The n-th equatorial crossing (n = 0, 1, ...) after the start: Mino time, r, phi, and
+ * whether it comes before the end. Returns 1 if it exists, 0 if the ray ends (or never
+ * crosses) first. phi is the Boyer-Lindquist azimuth (camera at 0), not reduced mod 2 pi.
+ * phi may be NULL. */
+int umb_kx_crossing(const umb_kx_orbit *o, int n, double *sigma, double *r, double *phi);
+
+/* The number of equatorial crossings before the end. */
+int umb_kx_crossing_count(const umb_kx_orbit *o);
+
+/* Azimuth at backward Mino time sigma (radial plus angular parts, GL eqs. 9, B1, 29). */
+double umb_kx_phi(const umb_kx_orbit *o, double sigma);
+
+#endif
