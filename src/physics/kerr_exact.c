@@ -437,6 +437,69 @@ static double pi_real(const umb_kx_orbit *o, double w, double sn, double cn, dou
     return w / r4s - r43 * r41 / (3.0 * r4s * r4s * r31) * s3 * rj;
 }
 
+/* An antiderivative of 1 / (1 + nu cn w) on [0, K] (|nu| != 1), at sn, cn, dn >= 0:
+ * 1/(1 + nu c) = (1 - nu c) / ((1 - nu^2)(1 - n sn^2)), n = nu^2 / (nu^2 - 1), so it is
+ * (Pi(n; am w) - nu int cn dw / (1 - n sn^2)) / (1 - nu^2) (Byrd and Friedman 341.03; GL's R_1,
+ * eq. B62), with int cn dw / (1 - n sn^2) = sn R_C(dn^2, 1 - n sn^2) (DLMF 19.2.19's R_C form
+ * of the elementary integral). For n < 0, Pi by R_J (DLMF 19.25.14). For n > 1 (the circular
+ * case), Pi(n) = F - Pi(m/n) + sn R_C(cn^2 dn^2, (1 - n sn^2)(1 - m sn^2/n)) (DLMF 19.7.9, 19.7.10),
+ * and the two R_C are both logarithms with the coefficient
+ * kappa = |nu| sqrt(nu^2 - 1) / sqrt(m + m1 nu^2): combined, their singular factors
+ * |1 - n sn^2| cancel where 1 + nu cn stays positive (nu > 0 on [0, K]), and remain, as the
+ * physical pole r = r_s, only for nu < 0. */
+static double cn_pole_antideriv(double nu, double m, double m1, double sn, double cn, double dn)
+{
+    const double nu2 = nu * nu, s2 = sn * sn;
+    const double f = sn * umb_carlson_rf(cn * cn, dn * dn, 1.0);
+    if (nu2 < 1.0) {
+        const double n = nu2 / (nu2 - 1.0), p = 1.0 - n * s2;
+        const double pi = f + (s2 != 0.0 ? n / 3.0 * s2 * sn * umb_carlson_rj(cn * cn, dn * dn, 1.0, p) : 0.0);
+        return (pi - nu * sn * umb_carlson_rc(dn * dn, p)) / (1.0 - nu2);
+    }
+    const double n = nu2 / (nu2 - 1.0), mn = m / n;
+    const double q = sqrt(m + m1 * nu2);
+    const double kappa = fabs(nu) * sqrt(nu2 - 1.0) / q;
+    const double p2 = q / (fabs(nu) * sqrt(nu2 - 1.0)); /* sqrt((n - 1)(n - m)/n) */
+    const double snm = q / sqrt(nu2 - 1.0);               /* sqrt(n - m) */
+    const double f_minus_pi_mn =
+        s2 != 0.0 ? -mn / 3.0 * s2 * sn * umb_carlson_rj(cn * cn, dn * dn, 1.0, 1.0 - mn * s2) : 0.0;
+    double comb;
+    if (nu > 0.0)
+        comb = log((cn * dn + sn * p2) / (dn + sn * snm)) - 0.5 * log1p(-mn * s2);
+    else
+        comb = log((cn * dn + sn * p2) * (dn + sn * snm)) - log(fabs(1.0 - n * s2)) -
+               0.5 * log1p(-mn * s2);
+    return (f_minus_pi_mn + kappa * comb) / (1.0 - nu2);
+}
+
+/* int_0^w dw' / (1 + nu cn w') for w in [0, 2K) (cn, dn of w given): beyond K by
+ * cn(2K - w) = -cn w. */
+static double cn_pole_integral(const umb_kx_orbit *o, double nu, double w, double sn, double cn,
+                               double dn)
+{
+    if (w <= o->kk)
+        return cn_pole_antideriv(nu, o->m, o->m1, sn, cn, dn);
+    const double kp = sqrt(o->m1);
+    return cn_pole_antideriv(nu, o->m, o->m1, 1.0, 0.0, kp) +
+           cn_pole_antideriv(-nu, o->m, o->m1, 1.0, 0.0, kp) -
+           cn_pole_antideriv(-nu, o->m, o->m1, sn, -cn, dn);
+}
+
+/* int_0^w dw' / (r(w') - r_s) on a COMPLEX2 orbit (GL B75): 1/(r - r_s) = D/N with
+ * D = (B - A) + (B + A) cn, N = (Q - P) - (P + Q) cn, P = B (r_s - r2), Q = A (r_s - r1), so
+ * = -(A + B) w / (P + Q) + 2 A B r21 / ((P + Q)(Q - P)) int dw / (1 + nu cn),
+ * nu = (P + Q) / (P - Q) (GL B80-B82 in another arrangement). */
+static double pi_complex(const umb_kx_orbit *o, double w, double sn, double cn, double dn,
+                         double rs)
+{
+    const umb_kx_roots *q = &o->roots;
+    const double P = o->bb * (rs - q->r2), Q = o->aa * (rs - q->r1);
+    const double nu = (P + Q) / (P - Q);
+    return -(o->aa + o->bb) * w / (P + Q) +
+           2.0 * o->aa * o->bb * (q->r2 - q->r1) / ((P + Q) * (Q - P)) *
+               cn_pole_integral(o, nu, w, sn, cn, dn);
+}
+
 static double radial_phi_at(const umb_kx_orbit *o, double w)
 {
     if (o->a == 0.0)
@@ -444,10 +507,10 @@ static double radial_phi_at(const umb_kx_orbit *o, double w)
     double sn, cn, dn;
     umb_jacobi(w, o->m, o->m1, o->kk, &sn, &cn, &dn);
     const double a = o->a, lam = o->lambda, rp = o->rp, rm = o->rm;
-    /* a (2 r - a lambda) / Delta = d+ / (r - r+) + d- / (r - r-) */
+    /* a (2 r - a lambda) / Delta = d+ / (r - r+) + d- / (r - r-) (GL B1) */
     const double dp = a * (2.0 * rp - a * lam) / (rp - rm), dm = -a * (2.0 * rm - a * lam) / (rp - rm);
     if (o->roots.cls == UMB_KX_COMPLEX2)
-        return NAN; /* not yet */
+        return dp * pi_complex(o, w, sn, cn, dn, rp) + dm * pi_complex(o, w, sn, cn, dn, rm);
     return dp * pi_real(o, w, sn, cn, dn, rp) + dm * pi_real(o, w, sn, cn, dn, rm);
 }
 
