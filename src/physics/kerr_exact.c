@@ -231,6 +231,8 @@ static void angular_cumulative(const umb_kx_orbit *o, double v, double *gphi, do
 /* ---------------------------------------------------------------------------------------- */
 /* Set-up                                                                                    */
 
+static void time_setup(umb_kx_orbit *o);
+
 int umb_kx_orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray)
 {
     const double a = ray->a;
@@ -302,6 +304,8 @@ int umb_kx_orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray)
         return -1;
     }
     o->sigma_end = fmax(0.0, o->dirw * (o->w_end - o->w_start) / o->c_r);
+    o->from_inf = isinf(r_o);
+    time_setup(o);
 
     /* Angular set-up */
     double up, A, B;
@@ -377,7 +381,10 @@ static double angular_phi(const umb_kx_orbit *o, double v, double gphi_v)
     return o->phi_dep + UMB_PI * passes;
 }
 
-int umb_kx_crossing(const umb_kx_orbit *o, int n, double *sigma, double *r, double *phi)
+static double radial_time(const umb_kx_orbit *o, double w, double sn, double cn, double dn);
+
+int umb_kx_crossing(const umb_kx_orbit *o, int n, double *sigma, double *r, double *phi,
+                    double *t)
 {
     if (!o->polar_motion)
         return 0;
@@ -394,6 +401,12 @@ int umb_kx_crossing(const umb_kx_orbit *o, int n, double *sigma, double *r, doub
     if (phi) {
         const double gphi_v = 2.0 * (j0 + n) * o->gphi_half;
         *phi = angular_phi(o, v, gphi_v) - radial_phi(o, w);
+    }
+    if (t) {
+        const double gt_v = 2.0 * (j0 + n) * o->gt_half;
+        const double tb = radial_time(o, w, sn, cn, dn) + o->t_lin * s - o->t_start +
+                          (gt_v - o->gt_start);
+        *t = -tb;
     }
     return 1;
 }
@@ -518,4 +531,106 @@ static double radial_phi(const umb_kx_orbit *o, double w)
 {
     /* sigma = dirw (w - w_start) / c_r, so int f dsigma = dirw (P(w) - P(w_start)) / c_r */
     return o->dirw * (radial_phi_at(o, w) - radial_phi_at(o, o->w_start)) / o->c_r;
+}
+
+/* ---------------------------------------------------------------------------------------- */
+/* The coordinate time                                                                       */
+
+/*
+ * The radial rate of t (GL eq. 2 with E = 1) regrouped:
+ *     (r^2 + a^2)(r^2 + a^2 - a lambda)/Delta + a lambda - a^2 = r^2 + 2 r + 4 + sum_s c_s/(r - r_s),
+ *     c_+- = +-2 r_+- (2 r_+- - a lambda)/(r+ - r-),
+ * and the angular rest a^2 cos^2 theta. The r^2 term is reduced with a real root r_j (r3 for
+ * FALL/TURN): since the roots sum to zero, d/dsigma [r'/(r - r_j)] = R'/(2 (r - r_j)) - R/(r - r_j)^2
+ * = r^2 - r_j^2 - Q_j(r_j) / (2 (r - r_j)), Q_j = R / (r - r_j) (the same reduction as GL B49's H
+ * term), so int r^2 = [r'/(r - r_j)] + r_j^2 sigma + Q_j(r_j)/2 int 1/(r - r_j). On FALL/TURN,
+ * with S = sn^2 and c' = r41/r31, r - r3 = r43/(1 - c' S), so
+ *     int dw/(r - r3) = (w - c' int sn^2 dw)/r43,  int sn^2 dw = sn^3 R_D(cn^2, dn^2, 1)/3
+ *                                                      (DLMF 19.25.? : F - E = m sn^3 R_D/3),
+ *     int r dw = r3 w + r43 Pi(c'; am w),  Pi = w + c' sn^3 R_J(cn^2, dn^2, 1, 1 - c' sn^2)/3.
+ * A start at infinity: t_b = lim over r_s -> inf of [time from r_s] - r_*(r_s) (kerr.c's plane
+ * wavefront, r_* - r - 2 ln(r/2) -> 0). There r'/(r - r3) -> -r_s - r3, and Pi(c') has the
+ * logarithm of its pole 1 - c' sn^2 = r43/(r - r3) at w_inf: by DLMF 19.7.9 (n = c' > 1),
+ *     Pi(c') = F - Pi(m/c') + sn R_C(cn^2 dn^2, (1 - c' sn^2)(1 - m sn^2/c')),
+ * and R_C(x, y) = ln(4x/y)/(2 sqrt x) + o(1) as y -> 0, whose r_s-dependence, 2 ln(r_s - r3),
+ * cancels the 2 ln(r_s/2) of r_* exactly (the coefficient sn/(cn dn) r43/c_r is 2 at w_inf).
+ */
+static double radial_time_real(const umb_kx_orbit *o, double w, double sn, double cn, double dn)
+{
+    const umb_kx_roots *q = &o->roots;
+    const double r31 = q->r3 - q->r1, r32 = q->r3 - q->r2, r41 = q->r4 - q->r1, r43 = q->r4 - q->r3;
+    const double cp = r41 / r31, s2 = sn * sn, s3 = s2 * sn;
+    const double hd = o->dirw * o->c_r * 2.0 * r41 * sn * cn * dn / (r31 * cn * cn - r43 * s2);
+    const double pe = w - (s3 != 0.0 ? cp * s3 * umb_carlson_rd(cn * cn, dn * dn, 1.0) / 3.0 : 0.0);
+    const double ppi =
+        w + (s3 != 0.0 ? cp * s3 * umb_carlson_rj(cn * cn, dn * dn, 1.0, 1.0 - cp * s2) / 3.0 : 0.0);
+    double sum = -0.5 * r31 * r32 * pe + 2.0 * r43 * ppi;
+    if (o->a != 0.0) {
+        const double a = o->a, lam = o->lambda, rp = o->rp, rm = o->rm;
+        const double cpl = 2.0 * rp * (2.0 * rp - a * lam) / (rp - rm);
+        const double cmi = -2.0 * rm * (2.0 * rm - a * lam) / (rp - rm);
+        sum += cpl * pi_real(o, w, sn, cn, dn, rp) + cmi * pi_real(o, w, sn, cn, dn, rm);
+    } else {
+        sum += 8.0 * pi_real(o, w, sn, cn, dn, 2.0); /* c_+ = 2 r+ (2 r+)/r+ = 8 at a = 0 */
+    }
+    /* dirw = -1: int_0^sigma f = (P(w_start) - P(w))/c_r */
+    return hd + o->dirw * sum / o->c_r;
+}
+
+static double radial_time(const umb_kx_orbit *o, double w, double sn, double cn, double dn)
+{
+    if (o->roots.cls == UMB_KX_COMPLEX2)
+        return NAN;
+    return radial_time_real(o, w, sn, cn, dn);
+}
+
+static void time_setup(umb_kx_orbit *o)
+{
+    const umb_kx_roots *q = &o->roots;
+    if (o->roots.cls == UMB_KX_COMPLEX2) {
+        o->t_lin = o->t_start = NAN;
+        return;
+    }
+    o->t_lin = q->r3 * q->r3 + 2.0 * q->r3 + 4.0;
+    if (!o->from_inf) {
+        double sn, cn, dn;
+        umb_jacobi(o->w_start, o->m, o->m1, o->kk, &sn, &cn, &dn);
+        o->t_start = radial_time(o, o->w_start, sn, cn, dn);
+        return;
+    }
+    /* at infinity: sn^2 = r31/r41, cn^2 = r43/r41, dn^2 = r43/r42 */
+    const double r31 = q->r3 - q->r1, r32 = q->r3 - q->r2, r41 = q->r4 - q->r1,
+                 r42 = q->r4 - q->r2, r43 = q->r4 - q->r3;
+    const double s2 = r31 / r41, c2 = r43 / r41, d2 = r43 / r42, sn = sqrt(s2), s3 = s2 * sn;
+    const double cp = r41 / r31, w = o->w_start, mn = o->m / cp;
+    const double pe = w - cp * s3 * umb_carlson_rd(c2, d2, 1.0) / 3.0;
+    /* Pi(c') less its logarithm: F - Pi(m/c'), then the finite part of the R_C term */
+    const double pireg = -mn * s3 * umb_carlson_rj(c2, d2, 1.0, 1.0 - mn * s2) / 3.0;
+    double sum = -0.5 * r31 * r32 * pe + 2.0 * r43 * pireg;
+    if (o->a != 0.0) {
+        const double a = o->a, lam = o->lambda, rp = o->rp, rm = o->rm;
+        const double cpl = 2.0 * rp * (2.0 * rp - a * lam) / (rp - rm);
+        const double cmi = -2.0 * rm * (2.0 * rm - a * lam) / (rp - rm);
+        /* pi_real needs cn, dn >= 0 on [0, K): the start phase w_inf */
+        sum += cpl * pi_real(o, w, sn, sqrt(c2), sqrt(d2), rp) +
+               cmi * pi_real(o, w, sn, sqrt(c2), sqrt(d2), rm);
+    } else {
+        sum += 8.0 * pi_real(o, w, sn, sqrt(c2), sqrt(d2), 2.0);
+    }
+    /* 2 r43/c_r sn/(2 cn dn) ln(4 cn^2 dn^2 / (1 - m sn^2/c')) - 2 ln r43 (the r43 of the pole
+     * 1 - c' sn^2 = r43/(r - r3)), combined with cn^2 dn^2 = r43^2/(r41 r42); then + 2 ln 2 from
+     * r_*'s 2 ln(r/2), and the r3 of r'/(r - r3) -> -r - r3 */
+    const double logs = 2.0 * log(4.0 * r43 / (r41 * r42 * (1.0 - mn * s2))) + 2.0 * log(2.0);
+    o->t_start = -(q->r3 + logs) + o->dirw * sum / o->c_r;
+}
+
+double umb_kx_time(const umb_kx_orbit *o, double sigma)
+{
+    double sn, cn, dn;
+    const double w = o->w_start + o->dirw * o->c_r * sigma;
+    umb_jacobi(w, o->m, o->m1, o->kk, &sn, &cn, &dn);
+    double gt = 0.0, gphi;
+    if (o->polar_motion && o->eta * o->big_a > 0.0)
+        angular_cumulative(o, o->v_start + o->c_th * sigma, &gphi, &gt);
+    return -(radial_time(o, w, sn, cn, dn) + o->t_lin * sigma - o->t_start + (gt - o->gt_start));
 }

@@ -72,6 +72,9 @@ typedef struct {
                                       one half-period (equator to turning point) */
     double gphi_start, gt_start;   /* the same from the equator (v = 0) to the start */
     double phi_dep;                /* lambda = 0: azimuth the sphere point moves off along */
+    /* time: t_b = t_rad(w) + t_lin sigma - t_start + angular part */
+    int from_inf;                  /* the camera is at infinity */
+    double t_lin, t_start;
 } umb_kx_orbit;
 
 /* Sets up the orbit of a backward ray made by umb_kerr_ray_distant or umb_kerr_ray_zamo.
@@ -83,16 +86,22 @@ int umb_kx_orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray);
 /* Radius at backward Mino time sigma in [0, sigma_end] (Jacobi inversion, GL eqs. B46, B75). */
 double umb_kx_radius(const umb_kx_orbit *o, double sigma);
 
-/* The n-th equatorial crossing (n = 0, 1, ...) after the start: Mino time, r, phi, and
+/* The n-th equatorial crossing (n = 0, 1, ...) after the start: Mino time, r, phi, t, and
  * whether it comes before the end. Returns 1 if it exists, 0 if the ray ends (or never
- * crosses) first. phi is the Boyer-Lindquist azimuth (camera at 0), not reduced mod 2 pi.
- * phi may be NULL. */
-int umb_kx_crossing(const umb_kx_orbit *o, int n, double *sigma, double *r, double *phi);
+ * crosses) first. phi is the Boyer-Lindquist azimuth (camera at 0), not reduced mod 2 pi; t is
+ * the emission time relative to reception (as umb_trace_result.t_emit: negative). phi and t
+ * may be NULL. */
+int umb_kx_crossing(const umb_kx_orbit *o, int n, double *sigma, double *r, double *phi,
+                    double *t);
 
 /* The number of equatorial crossings before the end. */
 int umb_kx_crossing_count(const umb_kx_orbit *o);
 
 /* Azimuth at backward Mino time sigma (radial plus angular parts, GL eqs. 9, B1, 29). */
 double umb_kx_phi(const umb_kx_orbit *o, double sigma);
+
+/* Emission time (t_emit's sign: minus the time before reception) at backward Mino time sigma
+ * in [0, sigma_end) (GL eqs. 10, B2, 30 regrouped, see kerr_exact.c). */
+double umb_kx_time(const umb_kx_orbit *o, double sigma);
 
 #endif
