@@ -36,6 +36,7 @@
 #include "physics/kerr_exact.h"
 
 #include <math.h>
+#include <stddef.h>
 
 #include "physics/constants.h"
 #include "physics/elliptic.h"
@@ -460,8 +461,11 @@ static double pi_real(const umb_kx_orbit *o, double w, double sn, double cn, dou
  * kappa = |nu| sqrt(nu^2 - 1) / sqrt(m + m1 nu^2): combined, their singular factors
  * |1 - n sn^2| cancel where 1 + nu cn stays positive (nu > 0 on [0, K]), and remain, as the
  * physical pole r = r_s, only for nu < 0. */
-static double cn_pole_antideriv(double nu, double m, double m1, double sn, double cn, double dn)
+static double cn_pole_antideriv(double nu, double m, double m1, double sn, double cn, double dn,
+                                double *lcoef)
 {
+    if (lcoef)
+        *lcoef = 0.0;
     const double nu2 = nu * nu, s2 = sn * sn;
     const double f = sn * umb_carlson_rf(cn * cn, dn * dn, 1.0);
     if (nu2 < 1.0) {
@@ -479,23 +483,31 @@ static double cn_pole_antideriv(double nu, double m, double m1, double sn, doubl
     double comb;
     if (nu > 0.0)
         comb = log((cn * dn + sn * p2) / (dn + sn * snm)) - 0.5 * log1p(-mn * s2);
-    else
-        comb = log((cn * dn + sn * p2) * (dn + sn * snm)) - log(fabs(1.0 - n * s2)) -
-               0.5 * log1p(-mn * s2);
+    else {
+        /* lcoef: leave out the pole's -ln|1 - n sn^2| and return its coefficient (a start at
+         * infinity, where the pole is, substitutes its regularised value) */
+        comb = log((cn * dn + sn * p2) * (dn + sn * snm)) - 0.5 * log1p(-mn * s2);
+        if (lcoef)
+            *lcoef = kappa / (1.0 - nu2);
+        else
+            comb -= log(fabs(1.0 - n * s2));
+    }
     return (f_minus_pi_mn + kappa * comb) / (1.0 - nu2);
 }
 
 /* int_0^w dw' / (1 + nu cn w') for w in [0, 2K) (cn, dn of w given): beyond K by
  * cn(2K - w) = -cn w. */
 static double cn_pole_integral(const umb_kx_orbit *o, double nu, double w, double sn, double cn,
-                               double dn)
+                               double dn, double *lcoef)
 {
     if (w <= o->kk)
-        return cn_pole_antideriv(nu, o->m, o->m1, sn, cn, dn);
+        return cn_pole_antideriv(nu, o->m, o->m1, sn, cn, dn, lcoef);
     const double kp = sqrt(o->m1);
-    return cn_pole_antideriv(nu, o->m, o->m1, 1.0, 0.0, kp) +
-           cn_pole_antideriv(-nu, o->m, o->m1, 1.0, 0.0, kp) -
-           cn_pole_antideriv(-nu, o->m, o->m1, sn, -cn, dn);
+    const double rest = cn_pole_antideriv(-nu, o->m, o->m1, sn, -cn, dn, lcoef);
+    if (lcoef)
+        *lcoef = -*lcoef;
+    return cn_pole_antideriv(nu, o->m, o->m1, 1.0, 0.0, kp, NULL) +
+           cn_pole_antideriv(-nu, o->m, o->m1, 1.0, 0.0, kp, NULL) - rest;
 }
 
 /* int_0^w dw' / (r(w') - r_s) on a COMPLEX2 orbit (GL B75): 1/(r - r_s) = D/N with
@@ -510,7 +522,7 @@ static double pi_complex(const umb_kx_orbit *o, double w, double sn, double cn, 
     const double nu = (P + Q) / (P - Q);
     return -(o->aa + o->bb) * w / (P + Q) +
            2.0 * o->aa * o->bb * (q->r2 - q->r1) / ((P + Q) * (Q - P)) *
-               cn_pole_integral(o, nu, w, sn, cn, dn);
+               cn_pole_integral(o, nu, w, sn, cn, dn, NULL);
 }
 
 static double radial_phi_at(const umb_kx_orbit *o, double w)
@@ -577,10 +589,48 @@ static double radial_time_real(const umb_kx_orbit *o, double w, double sn, doubl
     return hd + o->dirw * sum / o->c_r;
 }
 
+/*
+ * COMPLEX2: the r^2 term reduced with r1, 1/(r - r1) = (A + B)/(B r21) - 2A/(B r21 (1 + cn)), and
+ * int dw/(1 + cn) = w - E(w) + sn dn/(1 + cn) (Byrd and Friedman 341.53's elementary case,
+ * checked by differentiation); r = beta/delta + 2 A B r21/(delta D), D = (B - A) + (B + A) cn,
+ * with int dw/D by cn_pole_integral at nu0 = (B + A)/(B - A). The pole of 1/D is infinity
+ * itself (D = 0 at w_inf): lcoef returns the coefficient of its logarithm -ln|1 - n sn^2| left
+ * out, for the start at infinity to substitute.
+ */
+static double radial_time_complex(const umb_kx_orbit *o, double w, double sn, double cn, double dn,
+                                  double *lcoef)
+{
+    /* with lcoef (the start at infinity) the boundary term r'/(r - r1), infinite there, is
+     * left out too */
+    const umb_kx_roots *q = &o->roots;
+    const double A = o->aa, B = o->bb, r21 = q->r2 - q->r1;
+    const double gam = B - A, del = B + A;
+    const double hd =
+        lcoef ? 0.0 : o->dirw * o->c_r * 2.0 * A * sn * dn / ((gam + del * cn) * (1.0 + cn));
+    /* int_0^w sn^2 = sn^3 R_D(cn^2, dn^2, 1)/3 on [0, K], reflected beyond (w - E(w) = m of it) */
+    const double rd = sn != 0.0 ? sn * sn * sn * umb_carlson_rd(cn * cn, dn * dn, 1.0) / 3.0 : 0.0;
+    const double isn2 = cn >= 0.0 ? rd : 2.0 * umb_carlson_rd(0.0, o->m1, 1.0) / 3.0 - rd;
+    double lc = 0.0;
+    const double jd = cn_pole_integral(o, del / gam, w, sn, cn, dn, lcoef ? &lc : NULL);
+    const double cj = 4.0 * A * B * r21 / (del * gam);
+    double sum = -0.5 * B * del * w + A * B * (o->m * isn2 + sn * dn / (1.0 + cn)) + cj * jd;
+    if (o->a != 0.0) {
+        const double a = o->a, lam = o->lambda, rp = o->rp, rm = o->rm;
+        const double cpl = 2.0 * rp * (2.0 * rp - a * lam) / (rp - rm);
+        const double cmi = -2.0 * rm * (2.0 * rm - a * lam) / (rp - rm);
+        sum += cpl * pi_complex(o, w, sn, cn, dn, rp) + cmi * pi_complex(o, w, sn, cn, dn, rm);
+    } else {
+        sum += 8.0 * pi_complex(o, w, sn, cn, dn, 2.0);
+    }
+    if (lcoef)
+        *lcoef = o->dirw * cj * lc / o->c_r;
+    return hd + o->dirw * sum / o->c_r;
+}
+
 static double radial_time(const umb_kx_orbit *o, double w, double sn, double cn, double dn)
 {
     if (o->roots.cls == UMB_KX_COMPLEX2)
-        return NAN;
+        return radial_time_complex(o, w, sn, cn, dn, NULL);
     return radial_time_real(o, w, sn, cn, dn);
 }
 
@@ -588,7 +638,30 @@ static void time_setup(umb_kx_orbit *o)
 {
     const umb_kx_roots *q = &o->roots;
     if (o->roots.cls == UMB_KX_COMPLEX2) {
-        o->t_lin = o->t_start = NAN;
+        const double A = o->aa, B = o->bb;
+        const double beta = B * q->r2 + A * q->r1, del = B + A;
+        o->t_lin = q->r1 * q->r1 + 2.0 * beta / del + 4.0;
+        double sn, cn, dn;
+        umb_jacobi(o->w_start, o->m, o->m1, o->kk, &sn, &cn, &dn);
+        if (!o->from_inf) {
+            o->t_start = radial_time(o, o->w_start, sn, cn, dn);
+            return;
+        }
+        /* at infinity: cn = (A - B)/(A + B), sn = 2 sqrt(A B)/(A + B); r'/(r - r1) -> -r - r1
+         * is not evaluated (D = 0), and the pole's logarithm
+         * -ln|1 - n sn^2| = -ln|1 - nu0 cn| - ln|1 + nu0 cn| + ln|nu0^2 - 1|, with
+         * 1 + nu0 cn = D/(B - A) = 2 A B r21 / ((B - A)(B + A)(r - beta/delta)) and 1 - nu0 cn = 2
+         * there, is ln(r_s) plus Lreg; lcoef ln(r_s) cancels r_*'s 2 ln r_s (lcoef = -2). */
+        cn = (A - B) / del, sn = 2.0 * sqrt(A * B) / del;
+        dn = sqrt(cn * cn + o->m1 * sn * sn);
+        double lcoef;
+        const double r21 = q->r2 - q->r1, gam = B - A, nu0 = del / gam;
+        const double lreg = -log(2.0) - log(fabs(2.0 * A * B * r21 / (gam * del))) +
+                            log(fabs(nu0 * nu0 - 1.0));
+        const double rest = radial_time_complex(o, o->w_start, sn, cn, dn, &lcoef);
+        /* lim [t_rad(w_s) + r_*(r_s)]: -r_s - r1 + rest + lcoef (lreg + ln r_s) + r_s
+         * + 2 ln(r_s / 2) */
+        o->t_start = -q->r1 + rest + lcoef * lreg - 2.0 * log(2.0);
         return;
     }
     o->t_lin = q->r3 * q->r3 + 2.0 * q->r3 + 4.0;
