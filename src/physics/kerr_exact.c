@@ -194,11 +194,12 @@ double umb_kx_radius(const umb_kx_orbit *o, double sigma)
 
 /* From the equator to t = cos theta / sqrt(u+) in [-1, 1]: Mino time, int dtau / sin^2 and
  * int a^2 cos^2 dtau (see the top of the file). */
-static void angular_integrals(const umb_kx_orbit *o, double t, double *g, double *gphi,
+static void angular_integrals(const umb_kx_orbit *o, double t, double x, double *g, double *gphi,
                               double *gt)
 {
+    /* x = B (1 - t^2), passed in: near a turning point it comes from the ray's dmu/dsigma */
     const double A = o->big_a, B = o->big_b, t2 = t * t;
-    const double x = B * (1.0 - t2), y = B + A * t2;
+    const double y = B + A * t2;
     *g = t * umb_carlson_rf(x, y, B);
     const double t3 = t2 * t;
     /* B - eta t^2 = B (1 - t^2) + (B - eta) t^2, both terms >= 0 */
@@ -224,7 +225,7 @@ static void angular_cumulative(const umb_kx_orbit *o, double v, double *gphi, do
         t = fmax(-1.0, fmin(1.0, sqrt(o->m1_th) * sn / dn));
     }
     double g, gp, gtt;
-    angular_integrals(o, t, &g, &gp, &gtt);
+    angular_integrals(o, t, o->big_b * (1.0 - t) * (1.0 + t), &g, &gp, &gtt);
     *gphi = 2.0 * j * o->gphi_half + gp;
     *gt = 2.0 * j * o->gt_half + gtt;
 }
@@ -334,18 +335,24 @@ int umb_kx_orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray)
     o->kk_th = umb_carlson_rf(0.0, o->m1_th, 1.0);
     {
         double g, gp, gt;
-        angular_integrals(o, 1.0, &g, &gp, &gt);
+        angular_integrals(o, 1.0, 0.0, &g, &gp, &gt);
         o->gphi_half = gp, o->gt_half = gt;
     }
-    const double mu = ray->n0[2], dmu = ray->dn0[2];
-    double t = mu / sqrt(up);
-    t = fmax(-1.0, fmin(1.0, t));
+    const double mu = ray->n0[2], dmu = ray->dn0[2] / ray->e; /* per unit E */
+    double t = fmax(-1.0, fmin(1.0, mu / sqrt(up)));
+    /* x = B (1 - t^2): near the equator from mu; near a turning point (a pole-on camera) from
+     * (dmu/dsigma)^2 = (u+ - mu^2)(B + a^2 mu^2), which keeps its relative precision there */
+    double x = B * (1.0 - t) * (1.0 + t);
+    if (fabs(t) > 0.5)
+        x = B * B * (dmu * dmu / (B + a * a * mu * mu)) / o->eta;
+    if (x == 0.0)
+        t = mu >= 0.0 ? 1.0 : -1.0;
     double g, gp, gt;
-    angular_integrals(o, t, &g, &gp, &gt);
+    angular_integrals(o, t, x, &g, &gp, &gt);
     const double vo = o->c_th * g; /* in [-K, K] */
     /* moving toward larger mu (dmu/dsigma > 0) on (-K, K); else on (K, 3K) */
     const int up_dir = dmu > 0.0 || (dmu == 0.0 && mu < 0.0);
-    if (fabs(t) == 1.0) { /* at a turning point: either branch, the phase is +-K */
+    if (x == 0.0) { /* at a turning point: either branch, the phase is +-K */
         o->v_start = t * o->kk_th;
         o->gphi_start = t * o->gphi_half, o->gt_start = t * o->gt_half;
     } else if (up_dir) {
