@@ -86,9 +86,18 @@ int umb_kx_radial_roots(double a, double lambda, double eta, umb_kx_roots *ro)
     if (!(y > 0.0) || !isfinite(y))
         return -1;
     const double z = sqrt(y);
-    const double da = -0.5 * A - y + B / (4.0 * z); /* z^2 - alpha */
-    const double db = -0.5 * A - y - B / (4.0 * z); /* z^2 - beta */
-    const double alpha = z * z - da, beta = z * z - db;
+    /* alpha + beta = A + 4y, beta - alpha = B/(2z) > 0, alpha beta = C: the one of larger
+     * magnitude directly, the other as C over it (alpha ~ a^2 eta is small as a -> 0) */
+    const double half = 0.5 * A + 2.0 * y, q4 = B / (4.0 * z);
+    double alpha, beta;
+    if (half >= 0.0) {
+        beta = half + q4;
+        alpha = C / beta;
+    } else {
+        alpha = half - q4;
+        beta = C / alpha;
+    }
+    const double da = y - alpha, db = y - beta; /* z^2 - alpha, z^2 - beta */
     const double rp = umb_kerr_horizon(a);
     if (da >= 0.0) {
         ro->r1 = -z - sqrt(da);
@@ -181,6 +190,27 @@ static double radius_at_phase(const umb_kx_orbit *o, double w, double *sn, doubl
     /* r - r4 = r41 r43 sn^2 / (r31 cn^2 - r43 sn^2) (GL B46 rearranged) */
     const double s2 = *sn * *sn, den = r31 * *cn * *cn - r43 * s2;
     return q->r4 + r41 * r43 * s2 / den;
+}
+
+double umb_kx_mino_at_radius(const umb_kx_orbit *o, double r, int leg)
+{
+    const umb_kx_roots *q = &o->roots;
+    if (!(r >= o->rp))
+        return -1.0;
+    double s;
+    if (q->cls == UMB_KX_COMPLEX2) {
+        if (leg != 0)
+            return -1.0;
+        s = o->dirw * (phase_complex(o, r) - o->w_start) / o->c_r;
+    } else {
+        if (r < q->r4)
+            return -1.0;
+        const double w = phase_real(o, r); /* >= 0; the leg after r4 has phase -w */
+        s = (o->w_start - (leg == 0 ? w : -w)) / o->c_r;
+        if (leg == 1 && q->cls != UMB_KX_TURN)
+            return -1.0;
+    }
+    return s >= 0.0 && s <= o->sigma_end * (1.0 + 1e-15) ? s : -1.0;
 }
 
 double umb_kx_radius(const umb_kx_orbit *o, double sigma)
@@ -316,7 +346,7 @@ int umb_kx_orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray)
     o->polar_motion = o->eta > 0.0 && B > 0.0;
     o->phi_dep = 0.0;
     if (!o->polar_motion) {
-        o->kk_th = o->m_th = o->c_th = o->v_start = 0.0;
+        o->kk_th = o->m_th = o->c_th = o->v_start = o->j_first = o->dv_first = o->dv_turn = 0.0;
         o->m1_th = 1.0;
         o->gphi_half = o->gt_half = o->gphi_start = o->gt_start = 0.0;
         o->p_pole = B;
@@ -339,6 +369,7 @@ int umb_kx_orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray)
         o->gphi_half = gp, o->gt_half = gt;
     }
     const double mu = ray->n0[2], dmu = ray->dn0[2] / ray->e; /* per unit E */
+    o->sin2_o = (1.0 - mu) * (1.0 + mu);
     double t = fmax(-1.0, fmin(1.0, mu / sqrt(up)));
     /* x = B (1 - t^2): near the equator from mu; near a turning point (a pole-on camera) from
      * (dmu/dsigma)^2 = (u+ - mu^2)(B + a^2 mu^2), which keeps its relative precision there */
@@ -352,16 +383,29 @@ int umb_kx_orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray)
     const double vo = o->c_th * g; /* in [-K, K] */
     /* moving toward larger mu (dmu/dsigma > 0) on (-K, K); else on (K, 3K) */
     const int up_dir = dmu > 0.0 || (dmu == 0.0 && mu < 0.0);
+    /* K - |vo|, the phase between the start and its hemisphere's turning point, from the
+     * complementary argument sqrt(1 - t^2) (exact near a pole-on start): F(arcsin s1 | m_th) */
+    const double s1sq = fmin(1.0, x / B);
+    const double dcomp = sqrt(s1sq) * umb_carlson_rf(1.0 - s1sq, 1.0 - o->m_th * s1sq, 1.0);
+    const int toward = (up_dir && vo >= 0.0) || (!up_dir && vo < 0.0);
+    o->dv_turn = x == 0.0 ? 2.0 * o->kk_th : toward ? dcomp : 2.0 * o->kk_th - dcomp;
     if (x == 0.0) { /* at a turning point: either branch, the phase is +-K */
         o->v_start = t * o->kk_th;
         o->gphi_start = t * o->gphi_half, o->gt_start = t * o->gt_half;
+        o->j_first = t > 0.0 ? 1.0 : 0.0;
+        o->dv_first = o->kk_th;
     } else if (up_dir) {
         o->v_start = vo;
         o->gphi_start = gp, o->gt_start = gt;
+        /* vo < 0: the plane at v = 0 is ahead; vo >= 0: the next one at 2K */
+        o->j_first = vo < 0.0 ? 0.0 : 1.0;
+        o->dv_first = vo < 0.0 ? -vo : 2.0 * o->kk_th - vo;
     } else {
         o->v_start = 2.0 * o->kk_th - vo;
         o->gphi_start = 2.0 * o->gphi_half - gp;
         o->gt_start = 2.0 * o->gt_half - gt;
+        o->j_first = vo > 0.0 ? 1.0 : 2.0;
+        o->dv_first = vo > 0.0 ? vo : 2.0 * o->kk_th + vo;
     }
     const double st = sin(ray->theta_o);
     if (o->lambda == 0.0 && st == 0.0)
@@ -377,19 +421,28 @@ static double radial_phi(const umb_kx_orbit *o, double w);
 
 /* The sphere point's azimuth change from the start to Mino time sigma with phase v (backward
  * time: the azimuth moves at -lambda / sin^2 theta). */
-static double angular_phi(const umb_kx_orbit *o, double v, double gphi_v)
+static double angular_phi(const umb_kx_orbit *o, double v, double dv, double gphi_v)
 {
+    /* dv = c_th sigma, the phase travelled (v - v_start without its rounding) */
     if (!o->polar_motion)
         return -o->lambda * (v - o->v_start); /* eta = 0: in the plane, sin = 1 (v = sigma) */
     if (o->lambda != 0.0)
         return -o->lambda * (gphi_v - o->gphi_start);
     /* lambda = 0: the meridian, pi at every pole (turning point) passed after the start */
-    const double kk = o->kk_th;
-    const double passes = floor((v - kk) / (2.0 * kk)) - floor((o->v_start - kk) / (2.0 * kk));
+    const double passes = dv >= o->dv_turn ? floor((dv - o->dv_turn) / (2.0 * o->kk_th)) + 1.0 : 0.0;
     return o->phi_dep + UMB_PI * passes;
 }
 
 static double radial_time(const umb_kx_orbit *o, double w, double sn, double cn, double dn);
+
+/* kerr.c's tortoise radius, r_* = r + ln(Delta/4) - (2/kappa) atanh(kappa/(r - 1)),
+ * kappa = sqrt(1 - a^2), normalised so that r_* - r - 2 ln(r/2) -> 0 at infinity. */
+static double tortoise(const umb_kx_orbit *o, double r)
+{
+    const double x = r - 1.0, kappa = 0.5 * (o->rp - o->rm), z = kappa / x;
+    const double at = z > 0.0 ? atanh(z) / z : 1.0;
+    return r + log(0.25 * (r - o->rp) * (r - o->rm)) - 2.0 * at / x;
+}
 
 int umb_kx_crossing(const umb_kx_orbit *o, int n, double *sigma, double *r, double *phi,
                     double *t)
@@ -397,20 +450,35 @@ int umb_kx_crossing(const umb_kx_orbit *o, int n, double *sigma, double *r, doub
     if (!o->polar_motion)
         return 0;
     const double kk = o->kk_th;
-    const double j0 = floor(o->v_start / (2.0 * kk)) + 1.0;
+    const double j0 = o->j_first;
     const double v = 2.0 * kk * (j0 + n);
-    const double s = (v - o->v_start) / o->c_th;
+    const double s = (o->dv_first + 2.0 * kk * n) / o->c_th;
     if (!(s < o->sigma_end))
         return 0;
     *sigma = s;
     double sn, cn, dn;
     const double w = o->w_start + o->dirw * o->c_r * s;
     *r = radius_at_phase(o, w, &sn, &cn, &dn);
+    if (o->from_inf && s < 1e-5) {
+        /* right after a start at infinity the phase has lost sigma to rounding: u(sigma) by
+         * its series from u'' = U'(u)/2, u(0) = 0, u'(0) = 1: u = sigma + (2c - K) sigma^3 / 6,
+         * c = a (a - lambda), K = eta + (lambda - a)^2 (error ~sigma^5, below 1e-16 of u) */
+        const double cc = o->a * (o->a - o->lambda);
+        const double kq = o->eta + (o->lambda - o->a) * (o->lambda - o->a);
+        *r = 1.0 / (s * (1.0 + (2.0 * cc - kq) * s * s / 6.0));
+    }
     if (phi) {
         const double gphi_v = 2.0 * (j0 + n) * o->gphi_half;
-        *phi = angular_phi(o, v, gphi_v) - radial_phi(o, w);
+        *phi = angular_phi(o, v, o->dv_first + 2.0 * kk * n, gphi_v) - radial_phi(o, w);
     }
-    if (t) {
+    if (t && o->from_inf && s < 1e-5) {
+        /* as r: the series at infinity. kerr.c's F = t_b + r_* has rate
+         * K/2 + a lambda - a^2 sin^2 theta at u = 0 (E = 1), so t_b = -r_*(r) + that sigma,
+         * error O(sigma^2) */
+        const double kq = o->eta + (o->lambda - o->a) * (o->lambda - o->a);
+        const double rate = 0.5 * kq + o->a * o->lambda - o->a * o->a * o->sin2_o;
+        *t = -(rate * s - tortoise(o, *r));
+    } else if (t) {
         const double gt_v = 2.0 * (j0 + n) * o->gt_half;
         const double tb = radial_time(o, w, sn, cn, dn) + o->t_lin * s - o->t_start +
                           (gt_v - o->gt_start);
@@ -424,9 +492,9 @@ int umb_kx_crossing_count(const umb_kx_orbit *o)
     if (!o->polar_motion)
         return 0;
     const double kk = o->kk_th;
-    const double v_end = o->v_start + o->c_th * o->sigma_end;
-    const double j0 = floor(o->v_start / (2.0 * kk)) + 1.0;
-    const double n = floor(v_end / (2.0 * kk)) - j0 + 1.0;
+    /* crossings at dv_first + 2 K j < c_th sigma_end */
+    const double span = o->c_th * o->sigma_end - o->dv_first;
+    const double n = span > 0.0 ? ceil(span / (2.0 * kk)) : 0.0;
     return n > 0.0 ? (int)fmin(n, 1e9) : 0;
 }
 
@@ -437,7 +505,7 @@ double umb_kx_phi(const umb_kx_orbit *o, double sigma)
     if (o->polar_motion && o->lambda != 0.0)
         angular_cumulative(o, v, &gphi, &gt);
     const double w = o->w_start + o->dirw * o->c_r * sigma;
-    return angular_phi(o, v, gphi) - radial_phi(o, w);
+    return angular_phi(o, v, o->c_th * sigma, gphi) - radial_phi(o, w);
 }
 
 /* int_0^w dw' / (r(w') - r_s) on a FALL/TURN orbit, r_s < r3 (r_s = r+-):

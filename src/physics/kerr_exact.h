@@ -68,12 +68,16 @@ typedef struct {
     int polar_motion;              /* 0: no equatorial crossings (eta <= 0) */
     double big_a, big_b, u_plus, p_pole; /* Theta's A, B; u+; B - eta = B (1 - u+) */
     double m_th, m1_th, kk_th, c_th, v_start;
+    double j_first, dv_first;      /* the first crossing: v = 2 K_th j_first, reached after a
+                                      phase dv_first > 0 (kept apart: a start near the plane) */
+    double dv_turn;                /* phase to the first turning point after the start */
     double gphi_half, gt_half;     /* int dsigma/sin^2 theta, int a^2 cos^2 theta dsigma over
                                       one half-period (equator to turning point) */
     double gphi_start, gt_start;   /* the same from the equator (v = 0) to the start */
     double phi_dep;                /* lambda = 0: azimuth the sphere point moves off along */
     /* time: t_b = t_rad(w) + t_lin sigma - t_start + angular part */
     int from_inf;                  /* the camera is at infinity */
+    double sin2_o;                 /* sin^2 theta at the camera */
     double t_lin, t_start;
 } umb_kx_orbit;
 
@@ -85,6 +89,11 @@ int umb_kx_orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray);
 
 /* Radius at backward Mino time sigma in [0, sigma_end] (Jacobi inversion, GL eqs. B46, B75). */
 double umb_kx_radius(const umb_kx_orbit *o, double sigma);
+
+/* The radial Mino-time integral: backward Mino time from the camera to radius r on the leg
+ * before the turning point (leg 0) or after it (leg 1, TURN orbits only), GL eqs. B40, B101
+ * (I_r). Returns -1 where the ray does not reach r on that leg. */
+double umb_kx_mino_at_radius(const umb_kx_orbit *o, double r, int leg);
 
 /* The n-th equatorial crossing (n = 0, 1, ...) after the start: Mino time, r, phi, t, and
  * whether it comes before the end. Returns 1 if it exists, 0 if the ray ends (or never

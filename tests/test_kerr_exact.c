@@ -1,0 +1,396 @@
+/*
+ * test_kerr_exact.c - the closed-form Kerr orbit (kerr_exact.h) against the roots' defining
+ * equations, the numerical Mino-time tracer (kerr.h, dopri5 at tolerance 1e-13) and the
+ * Schwarzschild closed form (analytic.h).
+ *
+ * Tolerances. The tracer at 1e-13 is itself good to ~1e-11 relative in r, phi and t over the
+ * first four crossings (the worst are crossings near the photon shell, where errors grow with
+ * each winding), so the closed form must agree to 1e-9 relative, the target this layer is built
+ * for; the printed worst values show the real agreement. Mino times of captured rays are
+ * compared at the tracer's stopping radius r+ (1 + 1e-9), not at r+.
+ */
+#include <math.h>
+#include <stdint.h>
+#include <time.h>
+
+#include "check.h"
+#include "physics/analytic.h"
+#include "physics/constants.h"
+#include "physics/kerr.h"
+#include "physics/kerr_exact.h"
+
+#define DEG (UMB_PI / 180.0)
+
+/* splitmix64 (Steele, Lea and Flood 2014) -> uniform [0, 1) */
+static uint64_t rng_state = 0x4B58ull;
+static double urand(void)
+{
+    uint64_t x = (rng_state += 0x9E3779B97F4A7C15ull);
+    x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+    x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+    x ^= x >> 31;
+    return (double)(x >> 11) * (1.0 / 9007199254740992.0);
+}
+
+static const double SPINS[5] = {0.001, 0.5, 0.9, 0.998, -0.7};
+
+/* |R(r)| over the sum of the magnitudes of its terms: the relative residual of a root */
+static double root_residual(double a, double lam, double eta, double r)
+{
+    /* the depressed form r^4 + A r^2 + B r + C (GL eq. 93), not (r^2 + a^2 - a lambda)^2 - ...,
+     * whose terms cancel by far more than R near a small root */
+    const double A = a * a - eta - lam * lam, B = 2.0 * (eta + (lam - a) * (lam - a)),
+                 C = -a * a * eta;
+    const double scale = r * r * r * r + fabs(A) * r * r + fabs(B * r) + fabs(C);
+    return fabs(((r * r + A) * r + B) * r + C) / scale;
+}
+
+static void test_roots(void)
+{
+    double worst = 0.0;
+    int n_turn = 0, n_complex = 0;
+    for (int i = 0; i < 2000; i++) {
+        const double a = i < 1000 ? SPINS[i % 5] : 2.0 * urand() - 1.0;
+        const double lam = 20.0 * urand() - 10.0, eta = 30.0 * urand() * urand();
+        umb_kx_roots q;
+        CHECK(umb_kx_radial_roots(a, lam, eta, &q) == 0);
+        if (q.cls == UMB_KX_COMPLEX2) {
+            n_complex++;
+            CHECK(q.r1 < q.r2 && q.r2 < umb_kerr_horizon(a) && q.r4 > 0.0);
+            /* Vieta: the roots sum to zero, so 2 re = -(r1 + r2) */
+            CHECK_NEAR(2.0 * q.r3, -(q.r1 + q.r2), 1e-12 * (fabs(q.r1) + fabs(q.r2)));
+            worst = fmax(worst, fmax(root_residual(a, lam, eta, q.r1),
+                                     root_residual(a, lam, eta, q.r2)));
+        } else {
+            CHECK(q.cls == UMB_KX_TURN || q.cls == UMB_KX_FALL);
+            n_turn += q.cls == UMB_KX_TURN;
+            CHECK(q.r1 <= q.r2 && q.r2 <= q.r3 && q.r3 <= q.r4);
+            CHECK((q.cls == UMB_KX_TURN) == (q.r4 >= umb_kerr_horizon(a)));
+            const double rr[4] = {q.r1, q.r2, q.r3, q.r4};
+            for (int k = 0; k < 4; k++)
+                worst = fmax(worst, root_residual(a, lam, eta, rr[k]));
+        }
+    }
+    CHECK(worst < 1e-14);
+    CHECK(n_turn > 300 && n_complex > 300);
+    /* the spherical photon orbits: a double root r3 = r4 = r_c (Bardeen 1973), whose split is
+     * sqrt of the rounding of the coefficients, so 1e-6 relative; just outside the shadow
+     * (larger eta at the same lambda) it splits into a turning point, just inside it turns
+     * into a complex pair */
+    for (int s = 0; s < 5; s++) {
+        const double a = SPINS[s];
+        double rlo, rhi;
+        umb_kerr_photon_orbits(a, &rlo, &rhi);
+        for (int j = 1; j < 8; j++) {
+            const double rc = rlo + (rhi - rlo) * j / 8.0;
+            double lam, eta;
+            umb_kerr_critical(a, rc, &lam, &eta);
+            umb_kx_roots q;
+            CHECK(umb_kx_radial_roots(a, lam, eta, &q) == 0);
+            if (q.cls != UMB_KX_COMPLEX2) {
+                CHECK_NEAR(q.r4, rc, 1e-6 * rc);
+                CHECK_NEAR(q.r3, rc, 1e-6 * rc);
+            } else {
+                CHECK_NEAR(q.r3, rc, 1e-6 * rc);
+                CHECK(q.r4 < 1e-6 * rc);
+            }
+            umb_kx_roots qo, qi;
+            umb_kx_radial_roots(a, lam, eta * (1.0 + 1e-6), &qo);
+            umb_kx_radial_roots(a, lam, eta * (1.0 - 1e-6), &qi);
+            CHECK(qo.cls == UMB_KX_TURN);
+            CHECK(qi.cls == UMB_KX_COMPLEX2);
+        }
+    }
+    /* a -> 0: Schwarzschild's r (r^3 - b^2 r + 2 b^2) with b^2 = eta + lambda^2 */
+    {
+        const double lam = 3.0, eta = 40.0, b2 = eta + lam * lam;
+        umb_kx_roots q;
+        umb_kx_radial_roots(0.0, lam, eta, &q);
+        CHECK(q.r2 == 0.0);
+        const double rr[3] = {q.r1, q.r3, q.r4};
+        for (int k = 0; k < 3; k++)
+            CHECK(fabs(rr[k] * rr[k] * rr[k] - b2 * rr[k] + 2.0 * b2) < 1e-12 * b2 * fabs(rr[k]));
+    }
+    printf("roots: worst relative residual %.2g (%d turning, %d complex pairs)\n", worst, n_turn,
+           n_complex);
+}
+
+static void test_angular_roots(void)
+{
+    double worst = 0.0;
+    for (int i = 0; i < 1000; i++) {
+        const double a = 2.0 * urand() - 1.0, lam = 20.0 * urand() - 10.0;
+        const double eta = i % 10 == 0 ? 1e-12 * urand() : 30.0 * urand();
+        double up, A, B;
+        umb_kx_angular_roots(a, lam, eta, &up, &A, &B);
+        CHECK(up > 0.0 && up <= 1.0 && A >= 0.0 && B > 0.0);
+        /* Theta(theta+) = eta + a^2 u+ - lambda^2 u+/(1 - u+) = 0, and A B = eta a^2 */
+        const double one_m = 1.0 - up;
+        const double res = fabs(eta * one_m + a * a * up * one_m - lam * lam * up);
+        worst = fmax(worst, res / (eta + a * a * up + lam * lam * up));
+        CHECK_NEAR(A * B, eta * a * a, 1e-14 * (eta * a * a + 1e-300));
+    }
+    CHECK(worst < 1e-14);
+    /* a -> 0: u+ = eta / (eta + lambda^2), the Schwarzschild orbit plane's inclination */
+    double up, A, B;
+    umb_kx_angular_roots(1e-12, 2.0, 5.0, &up, &A, &B);
+    CHECK_NEAR(up, 5.0 / 9.0, 1e-15);
+    printf("angular roots: worst relative residual %.2g\n", worst);
+}
+
+/* ---------------------------------------------------------------------------------------- */
+/* Against the numerical tracer                                                              */
+
+typedef struct {
+    double r, sigma, phi, t; /* worst relative (r, sigma), absolute (phi), relative-to-1+|t| */
+    int crossings, rays, orders[4];
+} worst_t;
+
+static umb_trace_opts tight(int disk, double r_in, double r_out)
+{
+    umb_trace_opts o = {UMB_INTEGRATOR_DOPRI5, 1e-13, 0.002, 400000, disk, r_in, r_out,
+                        1, 40.0, 1};
+    return o;
+}
+
+/* One ray: crossings 0-3 (r, Mino time, phi, t), the crossing count, the end and rmin. */
+static void compare_ray(const umb_kerr_ray *ray, worst_t *w)
+{
+    umb_kx_orbit o;
+    const int rc = umb_kx_orbit_init(&o, ray);
+    CHECK(rc == 0);
+    if (rc != 0)
+        return;
+    umb_trace_opts op = tight(0, 0.0, 0.0);
+    umb_trace_result res;
+    umb_kerr_detail det;
+    umb_kerr_trace(ray, &op, &res, &det);
+    CHECK(res.hit == (o.escapes ? UMB_HIT_SKY : UMB_HIT_HORIZON));
+    const int nx = umb_kx_crossing_count(&o);
+    CHECK(nx == res.order);
+    const double sig_num = det.mino * ray->e;
+    if (o.escapes) {
+        CHECK_NEAR(o.sigma_end, sig_num, 1e-9 * sig_num);
+        CHECK_NEAR(o.rmin, res.rmin, 1e-9 * res.rmin);
+        w->sigma = fmax(w->sigma, fabs(o.sigma_end / sig_num - 1.0));
+    } else {
+        /* the tracer stops at r+ (1 + 1e-9) */
+        const double s_cap = umb_kx_mino_at_radius(&o, umb_kerr_horizon(ray->a) * (1.0 + 1e-9), 0);
+        CHECK(s_cap >= 0.0 && s_cap <= o.sigma_end);
+        CHECK_NEAR(s_cap, sig_num, 1e-9 * sig_num);
+        w->sigma = fmax(w->sigma, fabs(s_cap / sig_num - 1.0));
+    }
+    w->rays++;
+    for (int k = 0; k < nx && k < 4 && k < det.n_cross; k++) {
+        double s, r, phi, t;
+        CHECK(umb_kx_crossing(&o, k, &s, &r, &phi, &t) == 1);
+        CHECK_NEAR(r, det.r_cross[k], 1e-9 * det.r_cross[k]);
+        w->r = fmax(w->r, fabs(r / det.r_cross[k] - 1.0));
+        /* the tracer's azimuth, time and Mino time at this crossing: a disk there alone */
+        umb_trace_opts od = tight(1, r * (1.0 - 1e-9), r * (1.0 + 1e-9));
+        umb_trace_result rd;
+        umb_kerr_detail dd;
+        umb_kerr_trace(ray, &od, &rd, &dd);
+        CHECK(rd.hit == UMB_HIT_DISK && rd.order == k);
+        if (rd.hit != UMB_HIT_DISK || rd.order != k)
+            continue;
+        const double sn = dd.mino * ray->e;
+        CHECK_NEAR(s, sn, 1e-9 * sn);
+        w->sigma = fmax(w->sigma, fabs(s / sn - 1.0));
+        const double dphi = remainder(phi - rd.hit_azimuth, 2.0 * UMB_PI);
+        CHECK(fabs(dphi) <= 1e-9);
+        w->phi = fmax(w->phi, fabs(dphi));
+        CHECK(rd.time_valid);
+        CHECK_NEAR(t, rd.t_emit, 1e-9 * (1.0 + fabs(rd.t_emit)));
+        w->t = fmax(w->t, fabs(t - rd.t_emit) / (1.0 + fabs(rd.t_emit)));
+        w->crossings++;
+        w->orders[k]++;
+    }
+}
+
+static void test_against_tracer(void)
+{
+    worst_t w = {0};
+    const double incl[6] = {0.0, 17.0 * DEG, 60.0 * DEG, 89.9 * DEG, 90.0 * DEG, UMB_PI};
+    for (int s = 0; s < 5; s++) {
+        const double a = SPINS[s];
+        double rlo, rhi;
+        umb_kerr_photon_orbits(a, &rlo, &rhi);
+        for (int ti = 0; ti < 6; ti++) {
+            const double th = incl[ti];
+            /* screen points: a fixed set, random ones, and pairs 1e-6 and 1e-3 either side of
+             * the critical curve (rays winding up to four times) */
+            double pts[24][2] = {{5, 3}, {-4, 2}, {2, -6}, {0.5, 7}, {-6, -1}, {0, 5}, {3, 0.01},
+                                 {0, -8}};
+            int np = 8;
+            for (int i = 0; i < 6; i++, np++)
+                pts[np][0] = 24.0 * urand() - 12.0, pts[np][1] = 24.0 * urand() - 12.0;
+            if (th > 0.0 && th < UMB_PI) {
+                for (int j = 0; j < 3; j++) {
+                    const double rc = rlo + (rhi - rlo) * (0.2 + 0.3 * j);
+                    double al, be;
+                    if (umb_kerr_critical_screen(a, th, rc, &al, &be) != 0)
+                        continue;
+                    const double f[4] = {1.0 + 1e-6, 1.0 - 1e-6, 1.0 + 1e-3, 1.0 - 1e-3};
+                    for (int e = 0; e < 4 && np < 24; e++, np++)
+                        pts[np][0] = al * f[e], pts[np][1] = be * f[e];
+                }
+            }
+            for (int i = 0; i < np; i++) {
+                umb_kerr_ray ray;
+                CHECK(umb_kerr_ray_distant(a, th, pts[i][0], pts[i][1], &ray) == 0);
+                compare_ray(&ray, &w);
+            }
+        }
+        /* ZAMO cameras: far, near (r = 4, inside the ergoregion for a = 0.998 is r < 2), on
+         * the axis, looking in and out */
+        const double radii[3] = {30.0, 6.0, 1.9};
+        for (int i = 0; i < 24; i++) {
+            const double r_o = radii[i % 3];
+            if (!(r_o > umb_kerr_horizon(a) + 0.05))
+                continue;
+            const double th = i % 4 == 0 ? 0.0 : UMB_PI * urand();
+            double n[3] = {2.0 * urand() - 1.0, 2.0 * urand() - 1.0, 2.0 * urand() - 1.0};
+            const double nn = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+            for (int k = 0; k < 3; k++)
+                n[k] /= nn;
+            umb_kerr_ray ray;
+            CHECK(umb_kerr_ray_zamo(a, r_o, th, n, &ray) == 0);
+            umb_kx_orbit o;
+            if (umb_kx_orbit_init(&o, &ray) != 0)
+                continue; /* a camera inside the photon region, or E <= 0: not covered */
+            compare_ray(&ray, &w);
+        }
+    }
+    CHECK(w.rays > 500);
+    CHECK(w.orders[0] > 300 && w.orders[1] > 100 && w.orders[2] > 10 && w.orders[3] > 5);
+    printf("against the tracer at 1e-13: %d rays, %d crossings (orders 0-3: %d %d %d %d); worst "
+           "relative r %.2g, Mino time %.2g, |dphi| %.2g, |dt|/(1+|t|) %.2g\n",
+           w.rays, w.crossings, w.orders[0], w.orders[1], w.orders[2], w.orders[3], w.r, w.sigma,
+           w.phi, w.t);
+}
+
+/* ---------------------------------------------------------------------------------------- */
+/* a -> 0                                                                                    */
+
+static void schw_from_screen(double th, double alpha, double beta, umb_ray *sr)
+{
+    const double er[3] = {sin(th), 0.0, cos(th)}, eth[3] = {cos(th), 0.0, -sin(th)};
+    const double eph[3] = {0.0, 1.0, 0.0};
+    const double b = sqrt(alpha * alpha + beta * beta);
+    for (int i = 0; i < 3; i++) {
+        sr->ex[i] = er[i];
+        sr->ey[i] = (alpha * eph[i] - beta * eth[i]) / b;
+    }
+    sr->u0 = 0.0;
+    sr->w0 = 1.0 / b;
+    sr->b = b;
+    sr->radial = 0;
+}
+
+static void test_schwarzschild_limit(void)
+{
+    double worst_r = 0.0, worst_t = 0.0, worst_phi = 0.0, worst_cont = 0.0;
+    int n = 0;
+    for (int i = 0; i < 200; i++) {
+        const double th = (5.0 + 170.0 * urand()) * DEG;
+        const double alpha = 16.0 * urand() - 8.0, beta = 16.0 * urand() - 8.0;
+        umb_kerr_ray ray;
+        umb_kerr_ray_distant(0.0, th, alpha, beta, &ray);
+        umb_kx_orbit o;
+        CHECK(umb_kx_orbit_init(&o, &ray) == 0);
+        umb_ray sr;
+        schw_from_screen(th, alpha, beta, &sr);
+        for (int k = 0; k < 3; k++) {
+            double s, r, phi, t;
+            if (!umb_kx_crossing(&o, k, &s, &r, &phi, &t))
+                break;
+            umb_trace_opts oa = {UMB_INTEGRATOR_ANALYTIC, 1e-12, 0.002, 100000, 1,
+                                 r * (1.0 - 1e-9), r * (1.0 + 1e-9), 1, 40.0, 1};
+            umb_trace_result res;
+            umb_trace(&sr, &oa, &res);
+            CHECK(res.hit == UMB_HIT_DISK && res.order == k);
+            if (res.hit != UMB_HIT_DISK)
+                continue;
+            CHECK_NEAR(r, res.r_hit, 1e-12 * r);
+            CHECK_NEAR(t, res.t_emit, 1e-10 * (1.0 + fabs(t)));
+            const double dphi = remainder(phi - res.hit_azimuth, 2.0 * UMB_PI);
+            CHECK(fabs(dphi) < 1e-11);
+            worst_r = fmax(worst_r, fabs(r / res.r_hit - 1.0));
+            worst_t = fmax(worst_t, fabs(t - res.t_emit) / (1.0 + fabs(t)));
+            worst_phi = fmax(worst_phi, fabs(dphi));
+            n++;
+            /* continuity: a = 1e-8 moves everything by O(a) */
+            umb_kerr_ray rs;
+            umb_kerr_ray_distant(1e-8, th, alpha, beta, &rs);
+            umb_kx_orbit os;
+            double s2, r2, phi2, t2;
+            CHECK(umb_kx_orbit_init(&os, &rs) == 0);
+            CHECK(umb_kx_crossing(&os, k, &s2, &r2, &phi2, &t2) == 1);
+            const double d = fmax(fabs(r2 - r) / r, fmax(fabs(remainder(phi2 - phi, 2.0 * UMB_PI)),
+                                                         fabs(t2 - t) / (1.0 + fabs(t))));
+            CHECK(d < 1e-6);
+            worst_cont = fmax(worst_cont, d);
+        }
+    }
+    CHECK(n > 200);
+    printf("a = 0 against the Schwarzschild closed form: %d crossings, worst relative r %.2g, "
+           "|dphi| %.2g, |dt|/(1+|t|) %.2g; a = 1e-8 moves them by at most %.2g\n",
+           n, worst_r, worst_phi, worst_t, worst_cont);
+}
+
+/* ---------------------------------------------------------------------------------------- */
+/* Cost                                                                                      */
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+static void report_cost(void)
+{
+    enum { N = 20000 };
+    static umb_kerr_ray rays[64];
+    for (int i = 0; i < 64; i++)
+        umb_kerr_ray_distant(0.9, 60.0 * DEG, 16.0 * urand() - 8.0, 16.0 * urand() - 8.0, &rays[i]);
+    double sink = 0.0;
+    const double t0 = now();
+    umb_kx_orbit o;
+    for (int i = 0; i < N; i++) {
+        umb_kx_orbit_init(&o, &rays[i % 64]);
+        sink += o.sigma_end;
+    }
+    const double t1 = now();
+    long nc = 0;
+    for (int i = 0; i < N; i++) {
+        umb_kx_orbit_init(&o, &rays[i % 64]);
+        double s, r;
+        if (umb_kx_crossing(&o, 0, &s, &r, NULL, NULL))
+            sink += r, nc++;
+    }
+    const double t2 = now();
+    for (int i = 0; i < N; i++) {
+        umb_kx_orbit_init(&o, &rays[i % 64]);
+        double s, r, phi, t;
+        if (umb_kx_crossing(&o, 0, &s, &r, &phi, &t))
+            sink += r + phi + t;
+    }
+    const double t3 = now();
+    CHECK(isfinite(sink));
+    printf("cost (a = 0.9, one core): set-up %.2f us, + first crossing r %.2f us, + its phi and t "
+           "%.2f us (%ld of %d rays cross)\n",
+           (t1 - t0) / N * 1e6, (t2 - t1 - (t1 - t0)) / N * 1e6, (t3 - t2 - (t2 - t1)) / N * 1e6,
+           nc, N);
+}
+
+int main(void)
+{
+    test_roots();
+    test_angular_roots();
+    test_against_tracer();
+    test_schwarzschild_limit();
+    report_cost();
+    CHECK_DONE();
+}
