@@ -143,6 +143,7 @@ static void test_angular_roots(void)
 
 typedef struct {
     double r, sigma, phi, t; /* worst relative (r, sigma), absolute (phi), relative-to-1+|t| */
+    double dir;              /* worst |escape direction - tracer's| */
     int crossings, rays, orders[4];
 } worst_t;
 
@@ -173,7 +174,20 @@ static void compare_ray(const umb_kerr_ray *ray, worst_t *w)
         CHECK_NEAR(o.sigma_end, sig_num, 1e-9 * sig_num);
         CHECK_NEAR(o.rmin, res.rmin, 1e-9 * res.rmin);
         w->sigma = fmax(w->sigma, fabs(o.sigma_end / sig_num - 1.0));
+        double th_inf, ph_inf;
+        CHECK(umb_kx_escape_direction(&o, &th_inf, &ph_inf) == 0);
+        /* compared as unit vectors (phi is meaningless on the axis), at 1e-8: for rays 1e-6
+         * from the critical curve, winding 5-8 times, the tracer's own direction moves by up
+         * to 3e-9 between tolerances 1e-13 and 1e-14 */
+        const double d[3] = {sin(th_inf) * cos(ph_inf), sin(th_inf) * sin(ph_inf), cos(th_inf)};
+        const double dd = sqrt((d[0] - res.dir[0]) * (d[0] - res.dir[0]) +
+                               (d[1] - res.dir[1]) * (d[1] - res.dir[1]) +
+                               (d[2] - res.dir[2]) * (d[2] - res.dir[2]));
+        CHECK(dd <= 1e-8);
+        w->dir = fmax(w->dir, dd);
     } else {
+        double th_inf, ph_inf;
+        CHECK(umb_kx_escape_direction(&o, &th_inf, &ph_inf) == -1);
         /* the tracer stops at r+ (1 + 1e-9) */
         const double s_cap = umb_kx_mino_at_radius(&o, umb_kerr_horizon(ray->a) * (1.0 + 1e-9), 0);
         CHECK(s_cap >= 0.0 && s_cap <= o.sigma_end);
@@ -265,9 +279,10 @@ static void test_against_tracer(void)
     CHECK(w.rays > 500);
     CHECK(w.orders[0] > 300 && w.orders[1] > 100 && w.orders[2] > 10 && w.orders[3] > 5);
     printf("against the tracer at 1e-13: %d rays, %d crossings (orders 0-3: %d %d %d %d); worst "
-           "relative r %.2g, Mino time %.2g, |dphi| %.2g, |dt|/(1+|t|) %.2g\n",
+           "relative r %.2g, Mino time %.2g, |dphi| %.2g, |dt|/(1+|t|) %.2g, escape direction "
+           "%.2g\n",
            w.rays, w.crossings, w.orders[0], w.orders[1], w.orders[2], w.orders[3], w.r, w.sigma,
-           w.phi, w.t);
+           w.phi, w.t, w.dir);
 }
 
 /* ---------------------------------------------------------------------------------------- */

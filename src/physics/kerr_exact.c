@@ -246,16 +246,17 @@ static void angular_cumulative(const umb_kx_orbit *o, double v, double *gphi, do
     const double kk = o->kk_th;
     const double j = floor((v + kk) / (2.0 * kk));
     const double w = v - 2.0 * kk * j; /* in [-K, K) */
-    double t;
-    if (w == 0.0) {
-        t = 0.0;
-    } else {
+    double t = 0.0, x = o->big_b;
+    if (w != 0.0) {
+        /* t = sqrt(m1) sd w and 1 - t^2 = cd^2 w: both from the Jacobi functions, so a phase
+         * near a turning point keeps 1 - t^2 to full relative precision */
         double sn, cn, dn;
         umb_jacobi(w, o->m_th, o->m1_th, kk, &sn, &cn, &dn);
         t = fmax(-1.0, fmin(1.0, sqrt(o->m1_th) * sn / dn));
+        x = o->big_b * (cn / dn) * (cn / dn);
     }
     double g, gp, gtt;
-    angular_integrals(o, t, o->big_b * (1.0 - t) * (1.0 + t), &g, &gp, &gtt);
+    angular_integrals(o, t, x, &g, &gp, &gtt);
     *gphi = 2.0 * j * o->gphi_half + gp;
     *gt = 2.0 * j * o->gt_half + gtt;
 }
@@ -496,6 +497,23 @@ int umb_kx_crossing_count(const umb_kx_orbit *o)
     const double span = o->c_th * o->sigma_end - o->dv_first;
     const double n = span > 0.0 ? ceil(span / (2.0 * kk)) : 0.0;
     return n > 0.0 ? (int)fmin(n, 1e9) : 0;
+}
+
+int umb_kx_escape_direction(const umb_kx_orbit *o, double *theta, double *phi)
+{
+    if (!o->escapes)
+        return -1;
+    double mu = 0.0;
+    if (o->polar_motion) {
+        double sn, cn, dn;
+        const double v = o->v_start + o->c_th * o->sigma_end;
+        umb_jacobi(v, o->m_th, o->m1_th, o->kk_th, &sn, &cn, &dn);
+        /* cos theta = sqrt(u+) t, t = sqrt(m1) sd v; u+ m1 = eta / (A + B) */
+        mu = fmax(-1.0, fmin(1.0, sqrt(o->eta / (o->big_a + o->big_b)) * sn / dn));
+    }
+    *theta = acos(mu);
+    *phi = umb_kx_phi(o, o->sigma_end);
+    return 0;
 }
 
 double umb_kx_phi(const umb_kx_orbit *o, double sigma)

@@ -109,6 +109,10 @@ int umb_kx_crossing_count(const umb_kx_orbit *o);
 /* Azimuth at backward Mino time sigma (radial plus angular parts, GL eqs. 9, B1, 29). */
 double umb_kx_phi(const umb_kx_orbit *o, double sigma);
 
+/* An escaping ray's asymptotic direction: Boyer-Lindquist theta and phi at infinity (as
+ * umb_kerr_detail's theta_inf, phi_inf; phi not reduced). Returns 0, or -1 if it is captured. */
+int umb_kx_escape_direction(const umb_kx_orbit *o, double *theta, double *phi);
+
 /* Emission time (t_emit's sign: minus the time before reception) at backward Mino time sigma
  * in [0, sigma_end) (GL eqs. 10, B2, 30 regrouped, see kerr_exact.c). */
 double umb_kx_time(const umb_kx_orbit *o, double sigma);
