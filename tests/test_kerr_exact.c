@@ -285,6 +285,66 @@ static void test_against_tracer(void)
            w.phi, w.t, w.dir);
 }
 
+/* Where the closed form does not apply it says so (-1) rather than return NaN: |a| = 1, an
+ * exact double root, vortical rays (eta < 0), a camera inside the photon region; everything
+ * it does return is finite. a = 0.9999 (r+ - r- = 0.028) still agrees with the tracer. */
+static void test_coverage(void)
+{
+    umb_kerr_ray ray;
+    umb_kx_orbit o;
+    umb_kerr_ray_distant(1.0, 60.0 * DEG, 3.0, 4.0, &ray);
+    CHECK(umb_kx_orbit_init(&o, &ray) == -1);
+    umb_kerr_ray_distant(-1.0, 60.0 * DEG, 3.0, 4.0, &ray);
+    CHECK(umb_kx_orbit_init(&o, &ray) == -1);
+    /* eta < 0: near the axis with |lambda| < a (Theta > 0 only near the pole) */
+    umb_kerr_ray_distant(0.9, 5.0 * DEG, 0.5, 0.01, &ray);
+    CHECK(ray.eta < 0.0);
+    CHECK(umb_kx_orbit_init(&o, &ray) == -1);
+    int covered = 0, refused = 0;
+    for (int i = 0; i < 3000; i++) {
+        const double a = i % 7 == 0 ? (i % 2 ? 1.0 : -1.0) : i % 7 == 1 ? 0.0 : 2.0 * urand() - 1.0;
+        const double th = i % 5 == 0 ? 0.0 : i % 5 == 1 ? UMB_PI : i % 5 == 2 ? 0.5 * UMB_PI
+                                                                            : UMB_PI * urand();
+        const int rc = i % 3 == 0
+                           ? umb_kerr_ray_zamo(a, umb_kerr_horizon(a) + 6.0 * urand() + 1e-3, th,
+                                               (double[3]){0.6 * urand() - 0.3, 0.8, 0.6 * urand()},
+                                               &ray)
+                           : umb_kerr_ray_distant(a, th, 20.0 * urand() - 10.0, 20.0 * urand() - 10.0,
+                                                  &ray);
+        if (rc != 0)
+            continue;
+        if (umb_kx_orbit_init(&o, &ray) != 0) {
+            refused++;
+            continue;
+        }
+        covered++;
+        int ok = isfinite(o.sigma_end) && isfinite(o.rmin) && o.sigma_end >= 0.0;
+        const int n = umb_kx_crossing_count(&o);
+        for (int k = 0; k < n && k < 6; k++) {
+            double s, r, phi, t;
+            ok = ok && umb_kx_crossing(&o, k, &s, &r, &phi, &t) == 1 && isfinite(r) &&
+                 isfinite(phi) && isfinite(t) && r >= o.rp * (1.0 - 1e-12);
+        }
+        double thi, phi;
+        if (umb_kx_escape_direction(&o, &thi, &phi) == 0)
+            ok = ok && isfinite(thi) && isfinite(phi);
+        CHECK(ok);
+    }
+    CHECK(covered > 2000);
+    printf("coverage: %d rays set up, %d refused (|a| = 1, eta < 0, E <= 0, photon region)\n",
+           covered, refused);
+    /* a = 0.9999 */
+    worst_t w = {0};
+    for (int i = 0; i < 40; i++) {
+        umb_kerr_ray_distant(0.9999, (10.0 + 4.0 * i) * DEG, 12.0 * urand() - 6.0,
+                             12.0 * urand() - 6.0, &ray);
+        compare_ray(&ray, &w);
+    }
+    printf("a = 0.9999: %d rays, %d crossings, worst relative r %.2g, |dphi| %.2g, |dt|/(1+|t|) "
+           "%.2g\n",
+           w.rays, w.crossings, w.r, w.phi, w.t);
+}
+
 /* ---------------------------------------------------------------------------------------- */
 /* a -> 0                                                                                    */
 
@@ -335,22 +395,30 @@ static void test_schwarzschild_limit(void)
             worst_t = fmax(worst_t, fabs(t - res.t_emit) / (1.0 + fabs(t)));
             worst_phi = fmax(worst_phi, fabs(dphi));
             n++;
-            /* continuity: a = 1e-8 moves everything by O(a) */
-            umb_kerr_ray rs;
-            umb_kerr_ray_distant(1e-8, th, alpha, beta, &rs);
-            umb_kx_orbit os;
-            double s2, r2, phi2, t2;
-            CHECK(umb_kx_orbit_init(&os, &rs) == 0);
-            CHECK(umb_kx_crossing(&os, k, &s2, &r2, &phi2, &t2) == 1);
-            const double d = fmax(fabs(r2 - r) / r, fmax(fabs(remainder(phi2 - phi, 2.0 * UMB_PI)),
-                                                         fabs(t2 - t) / (1.0 + fabs(t))));
-            CHECK(d < 1e-6);
+            /* continuity: a small spin moves everything by O(a) (frame dragging, ~2 a / r per
+             * unit Mino time, over paths of Mino length ~1-3 and times ~50 M), with no floor of
+             * cancellation: a = 1e-8 and 1e-11 both within 50 a */
+            double d = 0.0;
+            for (int e = 0; e < 2; e++) {
+                const double as = e == 0 ? 1e-8 : 1e-11;
+                umb_kerr_ray rs;
+                umb_kerr_ray_distant(as, th, alpha, beta, &rs);
+                umb_kx_orbit os;
+                double s2, r2, phi2, t2;
+                CHECK(umb_kx_orbit_init(&os, &rs) == 0);
+                CHECK(umb_kx_crossing(&os, k, &s2, &r2, &phi2, &t2) == 1);
+                const double de = fmax(fabs(r2 - r) / r,
+                                       fmax(fabs(remainder(phi2 - phi, 2.0 * UMB_PI)),
+                                            fabs(t2 - t) / (1.0 + fabs(t))));
+                CHECK(de < 50.0 * as);
+                d = fmax(d, de / as);
+            }
             worst_cont = fmax(worst_cont, d);
         }
     }
     CHECK(n > 200);
     printf("a = 0 against the Schwarzschild closed form: %d crossings, worst relative r %.2g, "
-           "|dphi| %.2g, |dt|/(1+|t|) %.2g; a = 1e-8 moves them by at most %.2g\n",
+           "|dphi| %.2g, |dt|/(1+|t|) %.2g; a = 1e-8, 1e-11 move them by at most %.2g a\n",
            n, worst_r, worst_phi, worst_t, worst_cont);
 }
 
@@ -405,6 +473,7 @@ int main(void)
     test_roots();
     test_angular_roots();
     test_against_tracer();
+    test_coverage();
     test_schwarzschild_limit();
     report_cost();
     CHECK_DONE();

@@ -266,13 +266,36 @@ static void angular_cumulative(const umb_kx_orbit *o, double v, double *gphi, do
 
 static void time_setup(umb_kx_orbit *o);
 
+/* r+ - r- below this (|a| > 1 - 1.25e-9) and the partial fractions over r+ and r- of the phi
+ * and t rates, of size 1/(r+ - r-), would cancel to worse than 1e-12: not covered (the
+ * extremal hole has a double pole there). */
+#define MIN_HORIZON_SPLIT 1e-4
+
+static int orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray);
+
 int umb_kx_orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray)
+{
+    if (orbit_init(o, ray) != 0)
+        return -1;
+    /* an exact double root (K infinite), or anything else the formulas could not represent */
+    const double v[] = {o->kk, o->c_r, o->w_start, o->w_end, o->sigma_end, o->t_lin, o->t_start,
+                        o->kk_th, o->v_start, o->gphi_half, o->gt_half, o->gphi_start,
+                        o->gt_start, o->dv_first, o->dv_turn, o->phi_dep};
+    for (unsigned i = 0; i < sizeof v / sizeof v[0]; i++)
+        if (!isfinite(v[i]))
+            return -1;
+    return 0;
+}
+
+static int orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray)
 {
     const double a = ray->a;
     if (!(ray->e > 0.0) || !(fabs(a) <= 1.0) || !(ray->u0 >= 0.0))
         return -1;
     o->a = a, o->e = ray->e, o->lambda = ray->lambda, o->eta = ray->eta;
     o->rp = umb_kerr_horizon(a), o->rm = umb_kerr_inner_horizon(a);
+    if (!(o->rp - o->rm >= MIN_HORIZON_SPLIT))
+        return -1;
     if (umb_kx_radial_roots(a, o->lambda, o->eta, &o->roots) != 0)
         return -1;
     umb_kx_roots *q = &o->roots;
@@ -346,12 +369,15 @@ int umb_kx_orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray)
     o->big_a = A, o->big_b = B, o->u_plus = up;
     o->polar_motion = o->eta > 0.0 && B > 0.0;
     o->phi_dep = 0.0;
+    o->sin2_o = (1.0 - ray->n0[2]) * (1.0 + ray->n0[2]);
     if (!o->polar_motion) {
         o->kk_th = o->m_th = o->c_th = o->v_start = o->j_first = o->dv_first = o->dv_turn = 0.0;
         o->m1_th = 1.0;
         o->gphi_half = o->gt_half = o->gphi_start = o->gt_start = 0.0;
         o->p_pole = B;
-        return o->eta == 0.0 ? 0 : -1; /* vortical (eta < 0) rays: not covered */
+        /* eta = 0 in the plane: no crossings; eta = 0 off it (approaching the plane without
+         * crossing) and vortical eta < 0 rays: not covered */
+        return o->eta == 0.0 && ray->n0[2] == 0.0 ? 0 : -1;
     }
     /* B - eta, the positive root x of x^2 + (eta + a^2 - lambda^2) x - eta lambda^2 = 0 */
     {
@@ -370,7 +396,6 @@ int umb_kx_orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray)
         o->gphi_half = gp, o->gt_half = gt;
     }
     const double mu = ray->n0[2], dmu = ray->dn0[2] / ray->e; /* per unit E */
-    o->sin2_o = (1.0 - mu) * (1.0 + mu);
     double t = fmax(-1.0, fmin(1.0, mu / sqrt(up)));
     /* x = B (1 - t^2): near the equator from mu; near a turning point (a pole-on camera) from
      * (dmu/dsigma)^2 = (u+ - mu^2)(B + a^2 mu^2), which keeps its relative precision there */
@@ -603,6 +628,14 @@ static double cn_pole_integral(const umb_kx_orbit *o, double nu, double w, doubl
            cn_pole_antideriv(-nu, o->m, o->m1, 1.0, 0.0, kp, NULL) - rest;
 }
 
+/* int_0^w sn^2 dw' for w in [0, 2K) (sn, cn, dn of w): sn^3 R_D(cn^2, dn^2, 1)/3 on [0, K]
+ * (DLMF 19.25.? with F - E = m sn^3 R_D/3), reflected about K beyond */
+static double int_sn2(const umb_kx_orbit *o, double sn, double cn, double dn)
+{
+    const double rd = sn != 0.0 ? sn * sn * sn * umb_carlson_rd(cn * cn, dn * dn, 1.0) / 3.0 : 0.0;
+    return cn >= 0.0 ? rd : 2.0 * umb_carlson_rd(0.0, o->m1, 1.0) / 3.0 - rd;
+}
+
 /* int_0^w dw' / (r(w') - r_s) on a COMPLEX2 orbit (GL B75): 1/(r - r_s) = D/N with
  * D = (B - A) + (B + A) cn, N = (Q - P) - (P + Q) cn, P = B (r_s - r2), Q = A (r_s - r1), so
  * = -(A + B) w / (P + Q) + 2 A B r21 / ((P + Q)(Q - P)) int dw / (1 + nu cn),
@@ -613,9 +646,19 @@ static double pi_complex(const umb_kx_orbit *o, double w, double sn, double cn, 
     const umb_kx_roots *q = &o->roots;
     const double P = o->bb * (rs - q->r2), Q = o->aa * (rs - q->r1);
     const double nu = (P + Q) / (P - Q);
+    double j;
+    if (fabs(1.0 - nu * nu) < 1e-12) {
+        /* r_s within ~1e-12 of r2 or r1 (r- ~ r2 ~ a^2 as a -> 0): the general form is 0/0
+         * there. nu = +-1 exactly instead, an error ~1e-12 of a term whose coefficient is then
+         * ~a^2: int dw/(1 + cn) = w - E(w) + sn dn/(1 + cn), and for nu = -1 its shift by 2K,
+         * w - E(w) - sn dn/(1 - cn) (an antiderivative; only differences of it are used) */
+        const double e_w = w - o->m * int_sn2(o, sn, cn, dn);
+        j = nu > 0.0 ? w - e_w + sn * dn / (1.0 + cn) : w - e_w - sn * dn / (1.0 - cn);
+    } else {
+        j = cn_pole_integral(o, nu, w, sn, cn, dn, NULL);
+    }
     return -(o->aa + o->bb) * w / (P + Q) +
-           2.0 * o->aa * o->bb * (q->r2 - q->r1) / ((P + Q) * (Q - P)) *
-               cn_pole_integral(o, nu, w, sn, cn, dn, NULL);
+           2.0 * o->aa * o->bb * (q->r2 - q->r1) / ((P + Q) * (Q - P)) * j;
 }
 
 static double radial_phi_at(const umb_kx_orbit *o, double w)
@@ -700,9 +743,7 @@ static double radial_time_complex(const umb_kx_orbit *o, double w, double sn, do
     const double gam = B - A, del = B + A;
     const double hd =
         lcoef ? 0.0 : o->dirw * o->c_r * 2.0 * A * sn * dn / ((gam + del * cn) * (1.0 + cn));
-    /* int_0^w sn^2 = sn^3 R_D(cn^2, dn^2, 1)/3 on [0, K], reflected beyond (w - E(w) = m of it) */
-    const double rd = sn != 0.0 ? sn * sn * sn * umb_carlson_rd(cn * cn, dn * dn, 1.0) / 3.0 : 0.0;
-    const double isn2 = cn >= 0.0 ? rd : 2.0 * umb_carlson_rd(0.0, o->m1, 1.0) / 3.0 - rd;
+    const double isn2 = int_sn2(o, sn, cn, dn); /* w - E(w) = m of it */
     double lc = 0.0;
     const double jd = cn_pole_integral(o, del / gam, w, sn, cn, dn, lcoef ? &lc : NULL);
     const double cj = 4.0 * A * B * r21 / (del * gam);
