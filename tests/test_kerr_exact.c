@@ -9,6 +9,7 @@
  * for; the printed worst values show the real agreement. Mino times of captured rays are
  * compared at the tracer's stopping radius r+ (1 + 1e-9), not at r+.
  */
+#include <complex.h>
 #include <math.h>
 #include <stdint.h>
 #include <time.h>
@@ -111,8 +112,31 @@ static void test_roots(void)
         for (int k = 0; k < 3; k++)
             CHECK(fabs(rr[k] * rr[k] * rr[k] - b2 * rr[k] + 2.0 * b2) < 1e-12 * b2 * fabs(rr[k]));
     }
-    printf("roots: worst relative residual %.2g (%d turning, %d complex pairs)\n", worst, n_turn,
-           n_complex);
+    /* eta < 0 near the axis (|lambda| < a): mostly two complex pairs r1 +- i r2, r3 +- i r4 */
+    int n_four = 0;
+    for (int i = 0; i < 500; i++) {
+        const double a = (i % 2 ? 1.0 : -1.0) * (0.2 + 0.8 * urand());
+        const double lam = (2.0 * urand() - 1.0) * fabs(a), eta = -urand() * (a * a - lam * lam);
+        umb_kx_roots q;
+        CHECK(umb_kx_radial_roots(a, lam, eta, &q) == 0);
+        if (q.cls != UMB_KX_COMPLEX4)
+            continue;
+        n_four++;
+        CHECK_NEAR(q.r1, -q.r3, 1e-15 * fabs(q.r3)); /* the roots sum to zero */
+        const double A = a * a - eta - lam * lam, B = 2.0 * (eta + (lam - a) * (lam - a)),
+                     C = -a * a * eta;
+        const double complex z[2] = {q.r1 + I * q.r2, q.r3 + I * q.r4};
+        for (int k = 0; k < 2; k++) {
+            const double complex r = z[k];
+            const double m = cabs(r);
+            const double scale = m * m * m * m + fabs(A) * m * m + fabs(B) * m + fabs(C);
+            worst = fmax(worst, cabs(((r * r + A) * r + B) * r + C) / scale);
+        }
+    }
+    CHECK(n_four > 200);
+    CHECK(worst < 1e-14);
+    printf("roots: worst relative residual %.2g (%d turning, %d complex pairs, %d all complex)\n",
+           worst, n_turn, n_complex, n_four);
 }
 
 static void test_angular_roots(void)
@@ -296,10 +320,19 @@ static void test_coverage(void)
     CHECK(umb_kx_orbit_init(&o, &ray) == -1);
     umb_kerr_ray_distant(-1.0, 60.0 * DEG, 3.0, 4.0, &ray);
     CHECK(umb_kx_orbit_init(&o, &ray) == -1);
-    /* eta < 0: near the axis with |lambda| < a (Theta > 0 only near the pole) */
-    umb_kerr_ray_distant(0.9, 5.0 * DEG, 0.5, 0.01, &ray);
-    CHECK(ray.eta < 0.0);
-    CHECK(umb_kx_orbit_init(&o, &ray) == -1);
+    /* eta < 0 (vortical, four complex roots): near the axis with |lambda| < a; from infinity
+     * always captured, without crossings: the Mino time to the horizon */
+    worst_t wv = {0};
+    for (int i = 0; i < 40; i++) {
+        const double a = i % 2 ? 0.9 : -0.998, th = i % 4 < 2 ? 0.0 : (1.0 + 2.0 * urand()) * DEG;
+        umb_kerr_ray_distant(a, th, 0.6 * urand() - 0.3, 0.6 * urand() - 0.3, &ray);
+        CHECK(ray.eta < 0.0);
+        CHECK(umb_kx_orbit_init(&o, &ray) == 0);
+        CHECK(o.roots.cls == UMB_KX_COMPLEX4 && !o.escapes && umb_kx_crossing_count(&o) == 0);
+        compare_ray(&ray, &wv);
+    }
+    CHECK(wv.rays == 40);
+    printf("vortical captures: %d rays, worst relative Mino time %.2g\n", wv.rays, wv.sigma);
     int covered = 0, refused = 0;
     for (int i = 0; i < 3000; i++) {
         const double a = i % 7 == 0 ? (i % 2 ? 1.0 : -1.0) : i % 7 == 1 ? 0.0 : 2.0 * urand() - 1.0;
@@ -331,7 +364,8 @@ static void test_coverage(void)
         CHECK(ok);
     }
     CHECK(covered > 2000);
-    printf("coverage: %d rays set up, %d refused (|a| = 1, eta < 0, E <= 0, photon region)\n",
+    printf("coverage: %d rays set up, %d refused (|a| = 1, escaping eta < 0, E <= 0, photon "
+           "region)\n",
            covered, refused);
     /* a = 0.9999 */
     worst_t w = {0};
@@ -396,9 +430,11 @@ static void test_schwarzschild_limit(void)
             worst_phi = fmax(worst_phi, fabs(dphi));
             n++;
             /* continuity: a small spin moves everything by O(a) (frame dragging, ~2 a / r per
-             * unit Mino time, over paths of Mino length ~1-3 and times ~50 M), with no floor of
-             * cancellation: a = 1e-8 and 1e-11 both within 50 a */
-            double d = 0.0;
+             * unit Mino time), linearly and with no floor of cancellation: the response per
+             * unit a is the same at a = 1e-8 and 1e-11 (to 1%, the quadratic term being 1e-8
+             * of it, plus the rounding of the a = 0 values, ~5e-14 over a = 1e-11), and
+             * bounded (below 1e3: it grows near the critical curve with the winding) */
+            double resp[2];
             for (int e = 0; e < 2; e++) {
                 const double as = e == 0 ? 1e-8 : 1e-11;
                 umb_kerr_ray rs;
@@ -407,18 +443,20 @@ static void test_schwarzschild_limit(void)
                 double s2, r2, phi2, t2;
                 CHECK(umb_kx_orbit_init(&os, &rs) == 0);
                 CHECK(umb_kx_crossing(&os, k, &s2, &r2, &phi2, &t2) == 1);
-                const double de = fmax(fabs(r2 - r) / r,
-                                       fmax(fabs(remainder(phi2 - phi, 2.0 * UMB_PI)),
-                                            fabs(t2 - t) / (1.0 + fabs(t))));
-                CHECK(de < 50.0 * as);
-                d = fmax(d, de / as);
+                resp[e] = fmax(fabs(r2 - r) / r, fmax(fabs(remainder(phi2 - phi, 2.0 * UMB_PI)),
+                                                      fabs(t2 - t) / (1.0 + fabs(t)))) /
+                          as;
             }
+            CHECK(resp[0] < 1e3);
+            CHECK_NEAR(resp[1], resp[0], 0.01 * resp[0] + 5e-3);
+            const double d = resp[0];
             worst_cont = fmax(worst_cont, d);
         }
     }
     CHECK(n > 200);
     printf("a = 0 against the Schwarzschild closed form: %d crossings, worst relative r %.2g, "
-           "|dphi| %.2g, |dt|/(1+|t|) %.2g; a = 1e-8, 1e-11 move them by at most %.2g a\n",
+           "|dphi| %.2g, |dt|/(1+|t|) %.2g; a = 1e-8, 1e-11 move them linearly, by at most "
+           "%.3g a\n",
            n, worst_r, worst_phi, worst_t, worst_cont);
 }
 

@@ -106,8 +106,12 @@ int umb_kx_radial_roots(double a, double lambda, double eta, umb_kx_roots *ro)
     if (db >= 0.0) {
         ro->r4 = z + sqrt(db);
         ro->r3 = beta / ro->r4;
-        if (da < 0.0)
-            return -1; /* a complex pair below a real pair does not occur for eta >= 0 */
+        if (da < 0.0) { /* -z +- i sqrt(-da) below a real pair: only for eta < 0 */
+            ro->r1 = -z;
+            ro->r2 = sqrt(-da);
+            ro->cls = UMB_KX_MIXED;
+            return 0;
+        }
         ro->cls = ro->r4 >= rp ? UMB_KX_TURN : UMB_KX_FALL;
     } else {
         ro->r3 = z;
@@ -176,11 +180,28 @@ static double phase_complex(const umb_kx_orbit *o, double r)
     return c >= 0.0 ? f : 2.0 * o->kk - f;
 }
 
+/* COMPLEX4 (roots b2 +- i a2, b1 +- i a1): w = F(atan x + atan g0 | k^2), x = (r - b2)/a2,
+ * k^2 = 4 C D / (C + D)^2, C, D = |r1 - r3|, |r1 - r4| (GL B83-B101); aa = a2, bb = g0. The
+ * amplitude may exceed pi/2: F = 2K - F(pi - psi) there. */
+static double phase_complex4(const umb_kx_orbit *o, double r)
+{
+    const double x = isinf(r) ? INFINITY : (r - o->roots.r1) / o->aa;
+    const double psi = atan(x) + atan(o->bb);
+    const double ps = psi > 0.5 * UMB_PI ? UMB_PI - psi : psi;
+    const double sn = sin(ps), cn = cos(ps);
+    const double f = sn * umb_carlson_rf(cn * cn, cn * cn + o->m1 * sn * sn, 1.0);
+    return psi > 0.5 * UMB_PI ? 2.0 * o->kk - f : f;
+}
+
 /* r at phase w, and the Jacobi functions there. */
 static double radius_at_phase(const umb_kx_orbit *o, double w, double *sn, double *cn, double *dn)
 {
     const umb_kx_roots *q = &o->roots;
     umb_jacobi(w, o->m, o->m1, o->kk, sn, cn, dn);
+    if (q->cls == UMB_KX_COMPLEX4) { /* x = tan(am w - atan g0), r = b2 + a2 x (GL B109) */
+        const double sc = *sn / *cn;
+        return q->r1 + o->aa * (sc - o->bb) / (1.0 + o->bb * sc);
+    }
     if (q->cls == UMB_KX_COMPLEX2) {
         const double c = *cn;
         return ((o->bb * q->r2 - o->aa * q->r1) + (o->bb * q->r2 + o->aa * q->r1) * c) /
@@ -198,10 +219,11 @@ double umb_kx_mino_at_radius(const umb_kx_orbit *o, double r, int leg)
     if (!(r >= o->rp))
         return -1.0;
     double s;
-    if (q->cls == UMB_KX_COMPLEX2) {
+    if (q->cls == UMB_KX_COMPLEX2 || q->cls == UMB_KX_COMPLEX4) {
         if (leg != 0)
             return -1.0;
-        s = o->dirw * (phase_complex(o, r) - o->w_start) / o->c_r;
+        const double w = q->cls == UMB_KX_COMPLEX2 ? phase_complex(o, r) : phase_complex4(o, r);
+        s = o->dirw * (w - o->w_start) / o->c_r;
     } else {
         if (r < q->r4)
             return -1.0;
@@ -356,8 +378,27 @@ static int orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray)
             o->rmin = r_o;
         }
         o->w_start = wo;
-    } else {
+    } else if (q->cls == UMB_KX_MIXED) {
         return -1;
+    } else {
+        /* COMPLEX4 (eta < 0): only the captured side, which crosses nothing (vortical rays
+         * stay in one hemisphere), so the Mino time to the horizon is all there is to know */
+        if (inward != 1)
+            return -1;
+        const double b1 = q->r3, a1 = q->r4, b2 = q->r1, a2 = q->r2;
+        const double cc = hypot(a1 - a2, b1 - b2), dd = hypot(a1 + a2, b1 - b2);
+        o->aa = a2;
+        o->bb = sqrt((4.0 * a2 * a2 - (cc - dd) * (cc - dd)) /
+                     ((cc + dd) * (cc + dd) - 4.0 * a2 * a2)); /* GL's g0, eq. B88 */
+        o->m = 4.0 * cc * dd / ((cc + dd) * (cc + dd));
+        o->m1 = (cc - dd) * (cc - dd) / ((cc + dd) * (cc + dd));
+        o->kk = umb_carlson_rf(0.0, o->m1, 1.0);
+        o->c_r = 0.5 * (cc + dd);
+        o->dirw = -1.0;
+        o->w_start = phase_complex4(o, r_o);
+        o->w_end = phase_complex4(o, o->rp);
+        o->escapes = 0;
+        o->rmin = o->rp;
     }
     o->sigma_end = fmax(0.0, o->dirw * (o->w_end - o->w_start) / o->c_r);
     o->from_inf = isinf(r_o);
@@ -375,9 +416,12 @@ static int orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray)
         o->m1_th = 1.0;
         o->gphi_half = o->gt_half = o->gphi_start = o->gt_start = 0.0;
         o->p_pole = B;
-        /* eta = 0 in the plane: no crossings; eta = 0 off it (approaching the plane without
-         * crossing) and vortical eta < 0 rays: not covered */
-        return o->eta == 0.0 && ray->n0[2] == 0.0 ? 0 : -1;
+        /* eta = 0 in the plane: no crossings. Vortical (eta < 0) rays never cross it either,
+         * and are covered where they are captured; an eta = 0 ray off the plane (approaching
+         * it without crossing) is not covered */
+        if (o->eta == 0.0)
+            return ray->n0[2] == 0.0 ? 0 : -1;
+        return o->escapes ? -1 : 0;
     }
     /* B - eta, the positive root x of x^2 + (eta + a^2 - lambda^2) x - eta lambda^2 = 0 */
     {
@@ -663,6 +707,8 @@ static double pi_complex(const umb_kx_orbit *o, double w, double sn, double cn, 
 
 static double radial_phi_at(const umb_kx_orbit *o, double w)
 {
+    if (o->roots.cls == UMB_KX_COMPLEX4)
+        return NAN; /* not needed: such a ray neither crosses nor escapes */
     if (o->a == 0.0)
         return 0.0;
     double sn, cn, dn;
@@ -763,6 +809,8 @@ static double radial_time_complex(const umb_kx_orbit *o, double w, double sn, do
 
 static double radial_time(const umb_kx_orbit *o, double w, double sn, double cn, double dn)
 {
+    if (o->roots.cls == UMB_KX_COMPLEX4)
+        return NAN;
     if (o->roots.cls == UMB_KX_COMPLEX2)
         return radial_time_complex(o, w, sn, cn, dn, NULL);
     return radial_time_real(o, w, sn, cn, dn);
@@ -771,6 +819,10 @@ static double radial_time(const umb_kx_orbit *o, double w, double sn, double cn,
 static void time_setup(umb_kx_orbit *o)
 {
     const umb_kx_roots *q = &o->roots;
+    if (o->roots.cls == UMB_KX_COMPLEX4) { /* nothing to time: no crossings */
+        o->t_lin = o->t_start = 0.0;
+        return;
+    }
     if (o->roots.cls == UMB_KX_COMPLEX2) {
         const double A = o->aa, B = o->bb;
         const double beta = B * q->r2 + A * q->r1, del = B + A;

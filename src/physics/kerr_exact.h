@@ -24,17 +24,25 @@
 
 #include "physics/kerr.h"
 
-/* Root classes of R(r) (GL section IV.A; their "cases"):
- *   FALL      four real roots, r4 < r+: nothing turns the ray outside the horizon (case 1);
- *   TURN      four real roots, r4 >= r+: a turning point at r4 outside the horizon (case 2);
+/* Root classes of R(r) (GLa section IV and appendix B; their cases 1-4 and the region names):
+ *   TURN      four real roots, r4 >= r+: a turning point at r4 outside the horizon (case 1);
+ *   FALL      four real roots, r4 < r+: nothing turns the ray outside the horizon (case 2);
  *   COMPLEX2  two real roots r1 < r2 < r+ and a complex pair (case 3);
- *   COMPLEX4  four complex roots (case 4, only for eta < 0). */
-typedef enum { UMB_KX_FALL = 1, UMB_KX_TURN, UMB_KX_COMPLEX2, UMB_KX_COMPLEX4 } umb_kx_class;
+ *   COMPLEX4  four complex roots (case 4, eta < 0 only);
+ *   MIXED     a complex pair below two real roots (eta < 0 only; not covered by the orbit). */
+typedef enum {
+    UMB_KX_TURN = 1,
+    UMB_KX_FALL,
+    UMB_KX_COMPLEX2,
+    UMB_KX_COMPLEX4,
+    UMB_KX_MIXED
+} umb_kx_class;
 
 /* The four roots of R (depressed: no cubic term, so they sum to zero) and their class. Real
- * roots in r1 <= r2 <= r3 <= r4; for COMPLEX2, r3 and r4 are the real and imaginary parts
- * re +- i im, im > 0, stored as r3 = re, r4 = im. Returns 0, or -1 if the quartic could not be
- * solved (non-finite constants). */
+ * roots in r1 <= r2 <= r3 <= r4; a complex pair re +- i im (im > 0) is stored as its real and
+ * imaginary parts in place of the two roots it replaces: (r3, r4) = (re, im) for COMPLEX2,
+ * (r1, r2) = (re, im) for MIXED, both for COMPLEX4. Returns 0, or -1 if the quartic could not
+ * be solved (non-finite constants). */
 typedef struct {
     umb_kx_class cls;
     double r1, r2, r3, r4;
