@@ -2,32 +2,35 @@
  * kerr_exact.c - the closed-form Kerr null geodesic (see kerr_exact.h).
  *
  * Radial motion. R(r) = r^4 + A r^2 + B r + C with A = a^2 - eta - lambda^2,
- * B = 2 (eta + (lambda - a)^2), C = -a^2 eta (GL eqs. 5, 93). It factors as
+ * B = 2 (eta + (lambda - a)^2), C = -a^2 eta (GLa eq. 95). It factors as
  * (r^2 + 2 z r + alpha)(r^2 - 2 z r + beta) with y = z^2 the largest root of the resolvent cubic
- * 16 y^3 + 8 A y^2 + (A^2 - 4 C) y - B^2 / 4 = 0 (Ferrari; the same z as GL eq. 95), so the
- * roots are -z +- sqrt(z^2 - alpha) and z +- sqrt(z^2 - beta) (GL eq. 96). Each pair is taken
+ * 16 y^3 + 8 A y^2 + (A^2 - 4 C) y - B^2 / 4 = 0 (Ferrari; GLa eq. 95 has the same z from
+ * Cardano's formula), so the roots are -z +- sqrt(z^2 - alpha) and z +- sqrt(z^2 - beta)
+ * (GLa eq. 95). Each pair is taken
  * with the stable quadratic formula (the larger by the sum, the smaller as the product over it),
  * so the small root ~a^2 eta / B of a -> 0 keeps its relative precision.
  *
  * In each class the radial integral is a Legendre integral of the first kind and r a Moebius
  * function of a Jacobi function of the phase w, linear in Mino time through turning points
- * (Byrd and Friedman 1971, 258.00 and 260.00; GL eqs. B35-B46 and B55-B75):
+ * (Byrd and Friedman 1971, 258.00 and 260.00; GLa B13, B35-B46 and B55-B75, B85):
  *   FALL, TURN (r >= r4):  sn^2 w = (r31 (r - r4)) / (r41 (r - r3)),
  *       k^2 = r32 r41 / (r31 r42), dw/dsigma = sqrt(r31 r42) / 2,
- *       r = r3 + r43 / (1 - (r41/r31) sn^2 w)                               (GL B46);
+ *       r = r3 + r43 / (1 - (r41/r31) sn^2 w)                               (GLa B46);
  *   COMPLEX2 (r > r2): cn w = (A (r - r1) - B (r - r2)) / (A (r - r1) + B (r - r2)),
  *       A = |r2 - r3|, B = |r1 - r3|, k^2 = ((A + B)^2 - r21^2) / (4 A B), dw/dsigma = sqrt(A B),
- *       r = ((B r2 - A r1) + (B r2 + A r1) cn w) / ((B - A) + (B + A) cn w)   (GL B75).
+ *       r = ((B r2 - A r1) + (B r2 + A r1) cn w) / ((B - A) + (B + A) cn w)   (GLa B75);
+ *   COMPLEX4 (eta < 0, captured side only): w = F(atan x + atan g0), x = (r - b2)/a2 (GLa B83-B109).
  * The backward ray from a camera moving inward decreases w (FALL, TURN: through w = 0, the
  * turning point r4, on to the escape at -w_inf).
  *
- * Angular motion. With mu = cos theta, (dmu/dtau)^2 = (u+ - mu^2)(B_th + a^2 mu^2) (GL eq. 11
+ * Angular motion. With mu = cos theta, (dmu/dtau)^2 = (u+ - mu^2)(B_th + a^2 mu^2) (GLb eq. 11
  * rewritten with A_th = a^2 u+, B_th = -a^2 u-). mu = sqrt(u+) t with
  *     tau(t) = t R_F(B (1 - t^2), B + A t^2, B)                 (Mino time from the equator),
  * and inversely t = sqrt(B / (A + B)) sd(v | A / (A + B)), v = sqrt(A + B) tau (A&S 16.10.2, the
- * imaginary-modulus transformation of GL eq. 38's sn with negative parameter): v is linear in
+ * imaginary-modulus transformation of GLa eqs. 29 and 45, whose parameter u+/u- is negative;
+ * here it is A/(A + B) in [0, 1), and a = 0 is simply m = 0): v is linear in
  * Mino time, equatorial crossings sit at v = 2 j K_th, turning points at v = (2 j + 1) K_th.
- * The angular parts of phi and t (GL eqs. 29-31, G_phi and G_t) over the same stretch:
+ * The angular parts of phi and t (GLa eqs. 30-31 and 47-48, G_phi and G_t) over the same stretch:
  *     int dtau / sin^2 = t R_F(.) + (eta / 3) t^3 R_J(B (1 - t^2), B + A t^2, B, B - eta t^2),
  *     int a^2 mu^2 dtau = (eta a^2 / 3) t^3 R_D(B (1 - t^2), B + A t^2, B)
  * (DLMF 19.25.14, 19.25.13 with the homogeneity of R_F, R_J, R_D); both integrands are even
@@ -181,7 +184,7 @@ static double phase_complex(const umb_kx_orbit *o, double r)
 }
 
 /* COMPLEX4 (roots b2 +- i a2, b1 +- i a1): w = F(atan x + atan g0 | k^2), x = (r - b2)/a2,
- * k^2 = 4 C D / (C + D)^2, C, D = |r1 - r3|, |r1 - r4| (GL B83-B101); aa = a2, bb = g0. The
+ * k^2 = 4 C D / (C + D)^2, C, D = |r1 - r3|, |r1 - r4| (GLa B83-B101); aa = a2, bb = g0. The
  * amplitude may exceed pi/2: F = 2K - F(pi - psi) there. */
 static double phase_complex4(const umb_kx_orbit *o, double r)
 {
@@ -198,7 +201,7 @@ static double radius_at_phase(const umb_kx_orbit *o, double w, double *sn, doubl
 {
     const umb_kx_roots *q = &o->roots;
     umb_jacobi(w, o->m, o->m1, o->kk, sn, cn, dn);
-    if (q->cls == UMB_KX_COMPLEX4) { /* x = tan(am w - atan g0), r = b2 + a2 x (GL B109) */
+    if (q->cls == UMB_KX_COMPLEX4) { /* x = tan(am w - atan g0), r = b2 + a2 x (GLa B109) */
         const double sc = *sn / *cn;
         return q->r1 + o->aa * (sc - o->bb) / (1.0 + o->bb * sc);
     }
@@ -208,7 +211,7 @@ static double radius_at_phase(const umb_kx_orbit *o, double w, double *sn, doubl
                ((o->bb - o->aa) + (o->bb + o->aa) * c);
     }
     const double r31 = q->r3 - q->r1, r41 = q->r4 - q->r1, r43 = q->r4 - q->r3;
-    /* r - r4 = r41 r43 sn^2 / (r31 cn^2 - r43 sn^2) (GL B46 rearranged) */
+    /* r - r4 = r41 r43 sn^2 / (r31 cn^2 - r43 sn^2) (GLa B46 rearranged) */
     const double s2 = *sn * *sn, den = r31 * *cn * *cn - r43 * s2;
     return q->r4 + r41 * r43 * s2 / den;
 }
@@ -389,7 +392,7 @@ static int orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray)
         const double cc = hypot(a1 - a2, b1 - b2), dd = hypot(a1 + a2, b1 - b2);
         o->aa = a2;
         o->bb = sqrt((4.0 * a2 * a2 - (cc - dd) * (cc - dd)) /
-                     ((cc + dd) * (cc + dd) - 4.0 * a2 * a2)); /* GL's g0, eq. B88 */
+                     ((cc + dd) * (cc + dd) - 4.0 * a2 * a2)); /* GLa's g0, B88 */
         o->m = 4.0 * cc * dd / ((cc + dd) * (cc + dd));
         o->m1 = (cc - dd) * (cc - dd) / ((cc + dd) * (cc + dd));
         o->kk = umb_carlson_rf(0.0, o->m1, 1.0);
@@ -598,8 +601,8 @@ double umb_kx_phi(const umb_kx_orbit *o, double sigma)
 /* int_0^w dw' / (r(w') - r_s) on a FALL/TURN orbit, r_s < r3 (r_s = r+-):
  *   w / (r4 - r_s) - r43 r41 / (3 (r4 - r_s)^2 r31) sn^3 R_J(cn^2, dn^2, 1, 1 - n sn^2),
  *   n = (r3 - r_s) r41 / ((r4 - r_s) r31)
- * (1/(r - r_s) is c0 + c1 / (1 - n sn^2) by GL B46; DLMF 19.25.14 for Pi(n; am w | k^2), whose
- * first-kind part combines with c0 w; GL B50 and B53 in another arrangement). */
+ * (1/(r - r_s) is c0 + c1 / (1 - n sn^2) by GLa B46; DLMF 19.25.14 for Pi(n; am w | k^2), whose
+ * first-kind part combines with c0 w; GLa B50 and B53 in another arrangement). */
 static double pi_real(const umb_kx_orbit *o, double w, double sn, double cn, double dn, double rs)
 {
     const umb_kx_roots *q = &o->roots;
@@ -615,9 +618,9 @@ static double pi_real(const umb_kx_orbit *o, double w, double sn, double cn, dou
 
 /* An antiderivative of 1 / (1 + nu cn w) on [0, K] (|nu| != 1), at sn, cn, dn >= 0:
  * 1/(1 + nu c) = (1 - nu c) / ((1 - nu^2)(1 - n sn^2)), n = nu^2 / (nu^2 - 1), so it is
- * (Pi(n; am w) - nu int cn dw / (1 - n sn^2)) / (1 - nu^2) (Byrd and Friedman 341.03; GL's R_1,
- * eq. B62), with int cn dw / (1 - n sn^2) = sn R_C(dn^2, 1 - n sn^2) (DLMF 19.2.19's R_C form
- * of the elementary integral). For n < 0, Pi by R_J (DLMF 19.25.14). For n > 1 (the circular
+ * (Pi(n; am w) - nu int cn dw / (1 - n sn^2)) / (1 - nu^2) (Byrd and Friedman 341.03; GLa's R_1,
+ * B62), with int cn dw / (1 - n sn^2) = sn R_C(dn^2, 1 - n sn^2) (an elementary integral in
+ * y = sn, written as R_C's arctan/artanh, DLMF 19.2.18-19.2.20, checked by differentiation). For n < 0, Pi by R_J (DLMF 19.25.14). For n > 1 (the circular
  * case), Pi(n) = F - Pi(m/n) + sn R_C(cn^2 dn^2, (1 - n sn^2)(1 - m sn^2/n)) (DLMF 19.7.9, 19.7.10),
  * and the two R_C are both logarithms with the coefficient
  * kappa = |nu| sqrt(nu^2 - 1) / sqrt(m + m1 nu^2): combined, their singular factors
@@ -673,17 +676,17 @@ static double cn_pole_integral(const umb_kx_orbit *o, double nu, double w, doubl
 }
 
 /* int_0^w sn^2 dw' for w in [0, 2K) (sn, cn, dn of w): sn^3 R_D(cn^2, dn^2, 1)/3 on [0, K]
- * (DLMF 19.25.? with F - E = m sn^3 R_D/3), reflected about K beyond */
+ * (F - E = m sn^3 R_D/3, DLMF 19.25.5 and 19.25.9), reflected about K beyond */
 static double int_sn2(const umb_kx_orbit *o, double sn, double cn, double dn)
 {
     const double rd = sn != 0.0 ? sn * sn * sn * umb_carlson_rd(cn * cn, dn * dn, 1.0) / 3.0 : 0.0;
     return cn >= 0.0 ? rd : 2.0 * umb_carlson_rd(0.0, o->m1, 1.0) / 3.0 - rd;
 }
 
-/* int_0^w dw' / (r(w') - r_s) on a COMPLEX2 orbit (GL B75): 1/(r - r_s) = D/N with
+/* int_0^w dw' / (r(w') - r_s) on a COMPLEX2 orbit (GLa B75): 1/(r - r_s) = D/N with
  * D = (B - A) + (B + A) cn, N = (Q - P) - (P + Q) cn, P = B (r_s - r2), Q = A (r_s - r1), so
  * = -(A + B) w / (P + Q) + 2 A B r21 / ((P + Q)(Q - P)) int dw / (1 + nu cn),
- * nu = (P + Q) / (P - Q) (GL B80-B82 in another arrangement). */
+ * nu = (P + Q) / (P - Q) (GLa B80-B82 in another arrangement). */
 static double pi_complex(const umb_kx_orbit *o, double w, double sn, double cn, double dn,
                          double rs)
 {
@@ -714,7 +717,7 @@ static double radial_phi_at(const umb_kx_orbit *o, double w)
     double sn, cn, dn;
     umb_jacobi(w, o->m, o->m1, o->kk, &sn, &cn, &dn);
     const double a = o->a, lam = o->lambda, rp = o->rp, rm = o->rm;
-    /* a (2 r - a lambda) / Delta = d+ / (r - r+) + d- / (r - r-) (GL B1) */
+    /* a (2 r - a lambda) / Delta = d+ / (r - r+) + d- / (r - r-) (GLa B1) */
     const double dp = a * (2.0 * rp - a * lam) / (rp - rm), dm = -a * (2.0 * rm - a * lam) / (rp - rm);
     if (o->roots.cls == UMB_KX_COMPLEX2)
         return dp * pi_complex(o, w, sn, cn, dn, rp) + dm * pi_complex(o, w, sn, cn, dn, rm);
@@ -731,16 +734,16 @@ static double radial_phi(const umb_kx_orbit *o, double w)
 /* The coordinate time                                                                       */
 
 /*
- * The radial rate of t (GL eq. 2 with E = 1) regrouped:
+ * The radial rate of t (E = 1) regrouped as GLa B2:
  *     (r^2 + a^2)(r^2 + a^2 - a lambda)/Delta + a lambda - a^2 = r^2 + 2 r + 4 + sum_s c_s/(r - r_s),
  *     c_+- = +-2 r_+- (2 r_+- - a lambda)/(r+ - r-),
  * and the angular rest a^2 cos^2 theta. The r^2 term is reduced with a real root r_j (r3 for
  * FALL/TURN): since the roots sum to zero, d/dsigma [r'/(r - r_j)] = R'/(2 (r - r_j)) - R/(r - r_j)^2
- * = r^2 - r_j^2 - Q_j(r_j) / (2 (r - r_j)), Q_j = R / (r - r_j) (the same reduction as GL B49's H
+ * = r^2 - r_j^2 - Q_j(r_j) / (2 (r - r_j)), Q_j = R / (r - r_j) (the same reduction as GLa B49's H
  * term), so int r^2 = [r'/(r - r_j)] + r_j^2 sigma + Q_j(r_j)/2 int 1/(r - r_j). On FALL/TURN,
  * with S = sn^2 and c' = r41/r31, r - r3 = r43/(1 - c' S), so
  *     int dw/(r - r3) = (w - c' int sn^2 dw)/r43,  int sn^2 dw = sn^3 R_D(cn^2, dn^2, 1)/3
- *                                                      (DLMF 19.25.? : F - E = m sn^3 R_D/3),
+ *                                                      (DLMF 19.25.9 with 19.25.5),
  *     int r dw = r3 w + r43 Pi(c'; am w),  Pi = w + c' sn^3 R_J(cn^2, dn^2, 1, 1 - c' sn^2)/3.
  * A start at infinity: t_b = lim over r_s -> inf of [time from r_s] - r_*(r_s) (kerr.c's plane
  * wavefront, r_* - r - 2 ln(r/2) -> 0). There r'/(r - r3) -> -r_s - r3, and Pi(c') has the
@@ -772,7 +775,7 @@ static double radial_time_real(const umb_kx_orbit *o, double w, double sn, doubl
 }
 
 /*
- * COMPLEX2: the r^2 term reduced with r1, 1/(r - r1) = (A + B)/(B r21) - 2A/(B r21 (1 + cn)), and
+ * COMPLEX2 (GLa B78-B82 in another arrangement): the r^2 term reduced with r1, 1/(r - r1) = (A + B)/(B r21) - 2A/(B r21 (1 + cn)), and
  * int dw/(1 + cn) = w - E(w) + sn dn/(1 + cn) (Byrd and Friedman 341.53's elementary case,
  * checked by differentiation); r = beta/delta + 2 A B r21/(delta D), D = (B - A) + (B + A) cn,
  * with int dw/D by cn_pole_integral at nu0 = (B + A)/(B - A). The pole of 1/D is infinity

@@ -2,17 +2,19 @@
  * kerr_exact.h - the closed-form Kerr null geodesic in Mino time (groundwork for a tracer).
  *
  * Units G = c = M = 1, spin a in [-1, 1], Boyer-Lindquist coordinates, photon constants per unit
- * energy: lambda = L/E, eta = Q/E^2 (Bardeen 1973). With Mino time tau (dtau = dlambda_affine
- * E / Sigma) the motion separates (Carter 1968; Gralla and Lupsasca 2020, "Null geodesics of the
- * Kerr exterior", PRD 101 044032, hereafter GL, eqs. 2-7):
+ * energy: lambda = L/E, eta = Q/E^2 (Bardeen 1973). With Mino time tau (dtau = E dlambda/Sigma,
+ * lambda affine) the motion separates (Carter 1968; Gralla and Lupsasca 2020, "Null geodesics
+ * of the Kerr exterior", PRD 101 044032, hereafter GLa, and "Lensing by Kerr black holes", PRD
+ * 101 044031, GLb; Dexter and Agol 2009, ApJ 696 1616):
  *     (dr/dtau)^2 = R(r) = (r^2 + a^2 - a lambda)^2 - Delta (eta + (lambda - a)^2),
  *     (dtheta/dtau)^2 = Theta(theta) = eta + a^2 cos^2 theta - lambda^2 cot^2 theta,
  *     dphi/dtau = a (2 r - a lambda)/Delta + lambda / sin^2 theta,
- *     dt/dtau = r^2 + 2 r + 4 + 2 r (2 r - a lambda)/Delta - 4 + a^2 cos^2 theta (GL eq. 2,
- *               regrouped: the radial part r^2 + 2 r (r^2 + a^2 - a lambda)/Delta).
- * R and Theta are quartics; their roots classify the orbit and every integral along it is an
- * incomplete elliptic integral (Carlson's R_F, R_D, R_J, elliptic.h), and r(tau), cos theta(tau)
- * are Jacobi elliptic functions (GL sections IV, V and appendix B; Dexter and Agol 2009).
+ *     dt/dtau = (r^2 + a^2)(r^2 + a^2 - a lambda)/Delta + a (lambda - a sin^2 theta)
+ *             = [r^2 + 2 r (r^2 + a^2 - a lambda)/Delta] + a^2 cos^2 theta,
+ * the last two split into radial and angular parts as GLa's I_phi, I_t (appendix B, B1-B2) and
+ * G_phi, G_t (eqs. 29-31). R and Theta are quartics; their roots classify the orbit, every
+ * integral along it is an incomplete elliptic integral (Carlson's R_F, R_D, R_J, elliptic.h),
+ * and r(tau), cos theta(tau) are Jacobi elliptic functions of Mino time.
  *
  * The orbit is traced backward from a camera (as kerr.h's umb_kerr_trace): sigma >= 0 is the
  * backward Mino time per unit E (the tracer's det->mino times the ray's E), and phi, t are
@@ -24,7 +26,7 @@
 
 #include "physics/kerr.h"
 
-/* Root classes of R(r) (GLa section IV and appendix B; their cases 1-4 and the region names):
+/* Root classes of R(r) (GLa appendix B, cases 1-4):
  *   TURN      four real roots, r4 >= r+: a turning point at r4 outside the horizon (case 1);
  *   FALL      four real roots, r4 < r+: nothing turns the ray outside the horizon (case 2);
  *   COMPLEX2  two real roots r1 < r2 < r+ and a complex pair (case 3);
@@ -52,7 +54,7 @@ int umb_kx_radial_roots(double a, double lambda, double eta, umb_kx_roots *roots
 /* R(r) itself (for checks). */
 double umb_kx_radial_potential(double a, double lambda, double eta, double r);
 
-/* The roots u+- of Theta in u = cos^2 theta (GL eq. 11): u+ = eta / B, u- = -A / a^2, with
+/* The roots u+- of Theta in u = cos^2 theta (GLb eq. 11): u+ = eta / B, u- = -B / a^2, with
  * A = a^2 u+ >= 0 and B = -a^2 u- > 0 computed without cancellation from A B = eta a^2,
  * A - B = a^2 - eta - lambda^2 (so a -> 0 is regular: u+ -> eta / (eta + lambda^2)). */
 void umb_kx_angular_roots(double a, double lambda, double eta, double *u_plus, double *bigA,
@@ -68,7 +70,7 @@ typedef struct {
     double c_r;                    /* |dw/dsigma| */
     double w_start, w_end;         /* at the camera and at the end (escape or horizon) */
     double dirw;                   /* dw/dsigma / c_r = -1 or +1 */
-    double aa, bb;                 /* COMPLEX2: GL's A, B (eq. B58) */
+    double aa, bb;                 /* COMPLEX2: GLa's A, B (B85); COMPLEX4: a2, g0 (B88) */
     int escapes;                   /* 1: ends at infinity, 0: on the horizon */
     double sigma_end;              /* total backward Mino time */
     double rmin;                   /* smallest r reached (r+ if captured) */
@@ -95,11 +97,12 @@ typedef struct {
  * caller then traces it numerically. */
 int umb_kx_orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray);
 
-/* Radius at backward Mino time sigma in [0, sigma_end] (Jacobi inversion, GL eqs. B46, B75). */
+/* Radius at backward Mino time sigma in [0, sigma_end] (Jacobi inversion, GLa B46, B75,
+ * B109). */
 double umb_kx_radius(const umb_kx_orbit *o, double sigma);
 
 /* The radial Mino-time integral: backward Mino time from the camera to radius r on the leg
- * before the turning point (leg 0) or after it (leg 1, TURN orbits only), GL eqs. B40, B101
+ * before the turning point (leg 0) or after it (leg 1, TURN orbits only), GLa B40, B71, B101
  * (I_r). Returns -1 where the ray does not reach r on that leg. */
 double umb_kx_mino_at_radius(const umb_kx_orbit *o, double r, int leg);
 
@@ -114,7 +117,8 @@ int umb_kx_crossing(const umb_kx_orbit *o, int n, double *sigma, double *r, doub
 /* The number of equatorial crossings before the end. */
 int umb_kx_crossing_count(const umb_kx_orbit *o);
 
-/* Azimuth at backward Mino time sigma (radial plus angular parts, GL eqs. 9, B1, 29). */
+/* Azimuth at backward Mino time sigma in [0, sigma_end] (radial plus angular parts, GLa B1
+ * and eq. 30). Not for COMPLEX4 orbits (they neither cross nor escape). */
 double umb_kx_phi(const umb_kx_orbit *o, double sigma);
 
 /* An escaping ray's asymptotic direction: Boyer-Lindquist theta and phi at infinity (as
@@ -122,7 +126,7 @@ double umb_kx_phi(const umb_kx_orbit *o, double sigma);
 int umb_kx_escape_direction(const umb_kx_orbit *o, double *theta, double *phi);
 
 /* Emission time (t_emit's sign: minus the time before reception) at backward Mino time sigma
- * in [0, sigma_end) (GL eqs. 10, B2, 30 regrouped, see kerr_exact.c). */
+ * in (0, sigma_end) (GLa B2 and eq. 31, regrouped, see kerr_exact.c). Not for COMPLEX4. */
 double umb_kx_time(const umb_kx_orbit *o, double sigma);
 
 #endif
