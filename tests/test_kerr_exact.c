@@ -166,7 +166,8 @@ static void test_angular_roots(void)
 /* Against the numerical tracer                                                              */
 
 typedef struct {
-    double r, sigma, phi, t; /* worst relative (r, sigma), absolute (phi), relative-to-1+|t| */
+    double r, sigma, phi, t; /* worst relative r, sigma (captures: over sigma + 0.01), absolute
+                                phi, t relative to 1 + |t| */
     double dir;              /* worst |escape direction - tracer's| */
     int crossings, rays, orders[4];
 } worst_t;
@@ -184,8 +185,10 @@ static void compare_ray(const umb_kerr_ray *ray, worst_t *w)
     umb_kx_orbit o;
     const int rc = umb_kx_orbit_init(&o, ray);
     CHECK(rc == 0);
-    if (rc != 0)
+    if (rc != 0) {
+        printf("RC a %.17g th %.17g lam %.17g eta %.17g u0 %g du0 %g cls %d\n", ray->a, ray->theta_o, ray->lambda, ray->eta, ray->u0, ray->du0, o.roots.cls);
         return;
+    }
     umb_trace_opts op = tight(0, 0.0, 0.0);
     umb_trace_result res;
     umb_kerr_detail det;
@@ -213,10 +216,15 @@ static void compare_ray(const umb_kerr_ray *ray, worst_t *w)
         double th_inf, ph_inf;
         CHECK(umb_kx_escape_direction(&o, &th_inf, &ph_inf) == -1);
         /* the tracer stops at r+ (1 + 1e-9) */
-        const double s_cap = umb_kx_mino_at_radius(&o, umb_kerr_horizon(ray->a) * (1.0 + 1e-9), 0);
+        const double r_cap = umb_kerr_horizon(ray->a) * (1.0 + 1e-9);
+        double s_cap = umb_kx_mino_at_radius(&o, r_cap, 0);
+        if (s_cap < 0.0) /* an inner orbit turning at r3 first */
+            s_cap = umb_kx_mino_at_radius(&o, r_cap, 1);
         CHECK(s_cap >= 0.0 && s_cap <= o.sigma_end);
-        CHECK_NEAR(s_cap, sig_num, 1e-9 * sig_num);
-        w->sigma = fmax(w->sigma, fabs(s_cap / sig_num - 1.0));
+        /* plus 1e-11 absolute: the tracer lands on that radius to ~1e-12 in Mino time, which
+         * for a camera 0.01 M above the horizon (sigma ~ 2e-3) is 1e-9 of it */
+        CHECK_NEAR(s_cap, sig_num, 1e-9 * sig_num + 1e-11);
+        w->sigma = fmax(w->sigma, fabs(s_cap - sig_num) / (sig_num + 1e-2));
     }
     w->rays++;
     for (int k = 0; k < nx && k < 4 && k < det.n_cross; k++) {
@@ -300,12 +308,49 @@ static void test_against_tracer(void)
             compare_ray(&ray, &w);
         }
     }
+    /* ZAMO cameras between the horizon and the photon shell (inside the ergoregion too):
+     * TURN orbits seen from their inner region, all captured, some after turning at r3 */
+    int inner = 0;
+    for (int s = 0; s < 5; s++) {
+        const double a = SPINS[s], rp = umb_kerr_horizon(a);
+        for (int i = 0; i < 300 && inner < 30 * (s + 1); i++) {
+            const double r_o = rp + (3.5 - rp) * urand(), th = UMB_PI * urand();
+            double n[3] = {2.0 * urand() - 1.0, 2.0 * urand() - 1.0, 2.0 * urand() - 1.0};
+            const double nn = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+            for (int k = 0; k < 3; k++)
+                n[k] /= nn;
+            umb_kerr_ray ray;
+            umb_kx_orbit o;
+            if (umb_kerr_ray_zamo(a, r_o, th, n, &ray) != 0 || umb_kx_orbit_init(&o, &ray) != 0 ||
+                !o.inner)
+                continue;
+            inner++;
+            compare_ray(&ray, &w);
+        }
+    }
+    CHECK(inner >= 100);
+    /* FALL orbits (four real roots, r4 < r+): the prograde side of the shadow of a fast hole;
+     * r+ lies above all roots, so the phi and t poles are past the principal-value point */
+    int fall = 0;
+    for (int i = 0; i < 2000 && fall < 20; i++) {
+        const double a = i % 2 ? 0.998 : 0.9999, th = (60.0 + 35.0 * urand()) * DEG;
+        umb_kerr_ray ray;
+        umb_kx_orbit o;
+        umb_kerr_ray_distant(a, th, -1.5 - 0.8 * urand(), 2.0 * urand() - 1.0, &ray);
+        if (umb_kx_orbit_init(&o, &ray) != 0 || o.roots.cls != UMB_KX_FALL ||
+            umb_kx_crossing_count(&o) == 0)
+            continue;
+        fall++;
+        compare_ray(&ray, &w);
+    }
+    CHECK(fall >= 10);
     CHECK(w.rays > 500);
     CHECK(w.orders[0] > 300 && w.orders[1] > 100 && w.orders[2] > 10 && w.orders[3] > 5);
-    printf("against the tracer at 1e-13: %d rays, %d crossings (orders 0-3: %d %d %d %d); worst "
+    printf("against the tracer at 1e-13: %d rays (%d from inside the photon shell, %d FALL), %d "
+           "crossings (orders 0-3: %d %d %d %d); worst "
            "relative r %.2g, Mino time %.2g, |dphi| %.2g, |dt|/(1+|t|) %.2g, escape direction "
            "%.2g\n",
-           w.rays, w.crossings, w.orders[0], w.orders[1], w.orders[2], w.orders[3], w.r, w.sigma,
+           w.rays, inner, fall, w.crossings, w.orders[0], w.orders[1], w.orders[2], w.orders[3], w.r, w.sigma,
            w.phi, w.t, w.dir);
 }
 

@@ -166,6 +166,20 @@ static double phase_real(const umb_kx_orbit *o, double r)
     return sqrt(s2) * umb_carlson_rf(c2, d2, 1.0);
 }
 
+/* Legendre phase w of radius r in [r2, r3] on a TURN orbit's inner region (Byrd and Friedman
+ * 256.00): sn^2 w = r31 (r - r2) / (r32 (r - r1)), the same k^2 and dw/dsigma as outside, so
+ * r = r2 + r21 r32 sn^2 / (r21 + r32 cn^2), the turning point r3 at w = K. */
+static double phase_inner(const umb_kx_orbit *o, double r)
+{
+    const umb_kx_roots *q = &o->roots;
+    const double r31 = q->r3 - q->r1, r32 = q->r3 - q->r2, r42 = q->r4 - q->r2, r21 = q->r2 - q->r1;
+    const double x1 = r - q->r1;
+    const double s2 = r31 * fmax(r - q->r2, 0.0) / (r32 * x1);
+    const double c2 = r21 * fmax(q->r3 - r, 0.0) / (r32 * x1);
+    const double d2 = r21 * (q->r4 - r) / (r42 * x1);
+    return sqrt(s2) * umb_carlson_rf(c2, d2, 1.0);
+}
+
 /* Legendre phase w of radius r on a COMPLEX2 orbit, r >= r2; w in [0, 2K). */
 static double phase_complex(const umb_kx_orbit *o, double r)
 {
@@ -210,6 +224,10 @@ static double radius_at_phase(const umb_kx_orbit *o, double w, double *sn, doubl
         return ((o->bb * q->r2 - o->aa * q->r1) + (o->bb * q->r2 + o->aa * q->r1) * c) /
                ((o->bb - o->aa) + (o->bb + o->aa) * c);
     }
+    if (o->inner) {
+        const double r32 = q->r3 - q->r2, r21 = q->r2 - q->r1, s2 = *sn * *sn;
+        return q->r2 + r21 * r32 * s2 / (r21 + r32 * *cn * *cn);
+    }
     const double r31 = q->r3 - q->r1, r41 = q->r4 - q->r1, r43 = q->r4 - q->r3;
     /* r - r4 = r41 r43 sn^2 / (r31 cn^2 - r43 sn^2) (GLa B46 rearranged) */
     const double s2 = *sn * *sn, den = r31 * *cn * *cn - r43 * s2;
@@ -227,6 +245,17 @@ double umb_kx_mino_at_radius(const umb_kx_orbit *o, double r, int leg)
             return -1.0;
         const double w = q->cls == UMB_KX_COMPLEX2 ? phase_complex(o, r) : phase_complex4(o, r);
         s = o->dirw * (w - o->w_start) / o->c_r;
+    } else if (o->inner) {
+        if (r > q->r3)
+            return -1.0;
+        const double w = phase_inner(o, r); /* in [0, K]; beyond the turning point 2K - w */
+        if (o->dirw < 0.0) {
+            if (leg != 0)
+                return -1.0;
+            s = (o->w_start - w) / o->c_r;
+        } else {
+            s = ((leg == 0 ? w : 2.0 * o->kk - w) - o->w_start) / o->c_r;
+        }
     } else {
         if (r < q->r4)
             return -1.0;
@@ -319,6 +348,7 @@ static int orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray)
         return -1;
     o->a = a, o->e = ray->e, o->lambda = ray->lambda, o->eta = ray->eta;
     o->rp = umb_kerr_horizon(a), o->rm = umb_kerr_inner_horizon(a);
+    o->inner = 0;
     if (!(o->rp - o->rm >= MIN_HORIZON_SPLIT))
         return -1;
     if (umb_kx_radial_roots(a, o->lambda, o->eta, &o->roots) != 0)
@@ -333,15 +363,28 @@ static int orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray)
     if (q->cls == UMB_KX_FALL || q->cls == UMB_KX_TURN) {
         const double r31 = q->r3 - q->r1, r32 = q->r3 - q->r2, r41 = q->r4 - q->r1,
                      r42 = q->r4 - q->r2, r43 = q->r4 - q->r3, r21 = q->r2 - q->r1;
-        if (q->cls == UMB_KX_TURN && r_o < q->r4) {
-            if (r_o <= q->r3 + 1e-9 * q->r4)
-                return -1; /* camera inside the photon region: not covered */
-            r_o = q->r4; /* round-off: R(r_o) >= 0 puts the camera at the turning point */
-        }
         o->m = r32 * r41 / (r31 * r42);
         o->m1 = r43 * r21 / (r31 * r42);
         o->kk = umb_carlson_rf(0.0, o->m1, 1.0);
         o->c_r = 0.5 * sqrt(r31 * r42);
+        if (q->cls == UMB_KX_TURN && r_o < q->r4) {
+            if (r_o <= q->r3 * (1.0 + 1e-12) && q->r3 > o->rp) {
+                /* the camera between the horizon and r3: captured, after turning at r3 if it
+                 * starts outward; w in [0, 2K], turning point at K (see phase_inner) */
+                r_o = fmin(r_o, q->r3);
+                o->inner = 1;
+                const double wo = phase_inner(o, r_o), wh = phase_inner(o, o->rp);
+                o->dirw = inward == 1 ? -1.0 : 1.0;
+                o->w_start = wo;
+                o->w_end = inward == 1 ? wh : 2.0 * o->kk - wh;
+                o->escapes = 0;
+                o->rmin = o->rp;
+                goto radial_done;
+            }
+            if (r_o <= q->r3 + 1e-9 * q->r4)
+                return -1;
+            r_o = q->r4; /* round-off: R(r_o) >= 0 puts the camera at the turning point */
+        }
         const double wo = phase_real(o, r_o), winf = phase_real(o, INFINITY);
         /* at a turning-point start (r_o = r4, inward unknown) the ray can only go out */
         const int in = inward == 1 && !(q->cls == UMB_KX_TURN && r_o == q->r4);
@@ -403,6 +446,7 @@ static int orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray)
         o->escapes = 0;
         o->rmin = o->rp;
     }
+radial_done:
     o->sigma_end = fmax(0.0, o->dirw * (o->w_end - o->w_start) / o->c_r);
     o->from_inf = isinf(r_o);
     time_setup(o);
@@ -598,11 +642,13 @@ double umb_kx_phi(const umb_kx_orbit *o, double sigma)
     return angular_phi(o, v, o->c_th * sigma, gphi) - radial_phi(o, w);
 }
 
-/* int_0^w dw' / (r(w') - r_s) on a FALL/TURN orbit, r_s < r3 (r_s = r+-):
+/* int_0^w dw' / (r(w') - r_s) on a FALL/TURN orbit (r_s = r+-, any not on the ray):
  *   w / (r4 - r_s) - r43 r41 / (3 (r4 - r_s)^2 r31) sn^3 R_J(cn^2, dn^2, 1, 1 - n sn^2),
  *   n = (r3 - r_s) r41 / ((r4 - r_s) r31)
- * (1/(r - r_s) is c0 + c1 / (1 - n sn^2) by GLa B46; DLMF 19.25.14 for Pi(n; am w | k^2), whose
+ * any r_s not on the ray (1/(r - r_s) is c0 + c1 / (1 - n sn^2) by GLa B46; DLMF 19.25.14 for Pi(n; am w | k^2), whose
  * first-kind part combines with c0 w; GLa B50 and B53 in another arrangement). */
+static double pi_any(const umb_kx_orbit *o, double n, double w, double sn, double cn, double dn);
+
 static double pi_real(const umb_kx_orbit *o, double w, double sn, double cn, double dn, double rs)
 {
     const umb_kx_roots *q = &o->roots;
@@ -610,8 +656,12 @@ static double pi_real(const umb_kx_orbit *o, double w, double sn, double cn, dou
     const double r4s = q->r4 - rs, r3s = q->r3 - rs;
     const double n = r3s * r41 / (r4s * r31);
     const double s3 = sn * sn * sn;
-    /* 1 - n sn^2 = (r31 (r4s) - r3s r41 sn^2) / (r4s r31) */
     const double p = 1.0 - n * sn * sn;
+    if (!(p > 0.0)) {
+        /* past the pole 1 - n sn^2 = 0, which is r = r_s: r+ above r4 on a FALL orbit, the
+         * ray between it and infinity; (n/3) sn^3 R_J = Pi - w, Pi as a principal value */
+        return w / r4s - r43 * r41 * (pi_any(o, n, w, sn, cn, dn) - w) / (n * r4s * r4s * r31);
+    }
     const double rj = s3 != 0.0 ? umb_carlson_rj(cn * cn, dn * dn, 1.0, p) : 0.0;
     return w / r4s - r43 * r41 / (3.0 * r4s * r4s * r31) * s3 * rj;
 }
@@ -708,6 +758,45 @@ static double pi_complex(const umb_kx_orbit *o, double w, double sn, double cn, 
            2.0 * o->aa * o->bb * (q->r2 - q->r1) / ((P + Q) * (Q - P)) * j;
 }
 
+/* Pi(n; am w | m) for w in [0, 2K) (sn, cn, dn of w), any n != 1 not reached: n <= 1 by R_J
+ * (DLMF 19.25.14), n > 1 (a pole passed or at the end, as the horizon of an inner orbit) as
+ * the Cauchy principal value F - Pi(m/n) + sn R_C(cn^2 dn^2, (1 - n sn^2)(1 - m sn^2/n))
+ * (DLMF 19.7.9, 19.6.5: K - Pi(m/n) complete), an antiderivative on either side of the pole.
+ * Beyond K: Pi(w) = 2 Pi(K) - Pi(2K - w). */
+static double pi_any(const umb_kx_orbit *o, double n, double w, double sn, double cn, double dn)
+{
+    const double s2 = sn * sn, s3 = s2 * sn, c2 = cn * cn, d2 = dn * dn;
+    double half, full;
+    if (n <= 1.0) {
+        const double rj = s3 != 0.0 ? umb_carlson_rj(c2, d2, 1.0, 1.0 - n * s2) : 0.0;
+        half = sn * umb_carlson_rf(c2, d2, 1.0) + n / 3.0 * s3 * rj;
+        if (cn >= 0.0)
+            return half;
+        full = o->kk + n / 3.0 * umb_carlson_rj(0.0, o->m1, 1.0, 1.0 - n);
+    } else {
+        const double mn = o->m / n;
+        const double rj = s3 != 0.0 ? umb_carlson_rj(c2, d2, 1.0, 1.0 - mn * s2) : 0.0;
+        half = -mn / 3.0 * s3 * rj +
+               (sn != 0.0 ? sn * umb_carlson_rc(c2 * d2, (1.0 - n * s2) * (1.0 - mn * s2)) : 0.0);
+        if (cn >= 0.0)
+            return half;
+        full = -mn / 3.0 * umb_carlson_rj(0.0, o->m1, 1.0, 1.0 - mn);
+    }
+    (void)w;
+    return 2.0 * full - half;
+}
+
+/* int_0^w dw' / (r(w') - r_s) on a TURN orbit's inner region: with S = sn^2,
+ * 1/(r - r_s) = (r31 - r32 S) / ((r2 - r_s) r31 + r32 (r_s - r1) S), so
+ * = -w / (r_s - r1) + r21 Pi(n; am w) / ((r2 - r_s)(r_s - r1)), n = r32 (r_s - r1) / ((r_s - r2) r31). */
+static double pi_inner(const umb_kx_orbit *o, double w, double sn, double cn, double dn, double rs)
+{
+    const umb_kx_roots *q = &o->roots;
+    const double r31 = q->r3 - q->r1, r32 = q->r3 - q->r2, r21 = q->r2 - q->r1;
+    const double n = r32 * (rs - q->r1) / ((rs - q->r2) * r31);
+    return -w / (rs - q->r1) + r21 * pi_any(o, n, w, sn, cn, dn) / ((q->r2 - rs) * (rs - q->r1));
+}
+
 static double radial_phi_at(const umb_kx_orbit *o, double w)
 {
     if (o->roots.cls == UMB_KX_COMPLEX4)
@@ -721,6 +810,8 @@ static double radial_phi_at(const umb_kx_orbit *o, double w)
     const double dp = a * (2.0 * rp - a * lam) / (rp - rm), dm = -a * (2.0 * rm - a * lam) / (rp - rm);
     if (o->roots.cls == UMB_KX_COMPLEX2)
         return dp * pi_complex(o, w, sn, cn, dn, rp) + dm * pi_complex(o, w, sn, cn, dn, rm);
+    if (o->inner)
+        return dp * pi_inner(o, w, sn, cn, dn, rp) + dm * pi_inner(o, w, sn, cn, dn, rm);
     return dp * pi_real(o, w, sn, cn, dn, rp) + dm * pi_real(o, w, sn, cn, dn, rm);
 }
 
@@ -810,10 +901,35 @@ static double radial_time_complex(const umb_kx_orbit *o, double w, double sn, do
     return hd + o->dirw * sum / o->c_r;
 }
 
+/* A TURN orbit's inner region: the r^2 term reduced with r1 (finite on the whole region),
+ * int dw/(r - r1) = (w - (r32/r31) int sn^2)/r21; r = r1 + r21 / (1 - c sn^2), c = r32/r31 < 1,
+ * so int r dw = r1 w + r21 Pi(c; am w); r'/(r - r1) = dw/dsigma 2 c sn cn dn / (1 - c sn^2).
+ * The camera is always at finite r here. */
+static double radial_time_inner(const umb_kx_orbit *o, double w, double sn, double cn, double dn)
+{
+    const umb_kx_roots *q = &o->roots;
+    const double r31 = q->r3 - q->r1, r32 = q->r3 - q->r2, r41 = q->r4 - q->r1, r21 = q->r2 - q->r1;
+    const double c = r32 / r31, omc = (r21 + r32 * cn * cn) / r31; /* 1 - c sn^2 */
+    const double hd = o->dirw * o->c_r * 2.0 * c * sn * cn * dn / omc;
+    /* Q1(r1)/2 = -r21 r31 r41 / 2 */
+    double sum = -0.5 * r31 * r41 * (w - c * int_sn2(o, sn, cn, dn)) + 2.0 * r21 * pi_any(o, c, w, sn, cn, dn);
+    if (o->a != 0.0) {
+        const double a = o->a, lam = o->lambda, rp = o->rp, rm = o->rm;
+        const double cpl = 2.0 * rp * (2.0 * rp - a * lam) / (rp - rm);
+        const double cmi = -2.0 * rm * (2.0 * rm - a * lam) / (rp - rm);
+        sum += cpl * pi_inner(o, w, sn, cn, dn, rp) + cmi * pi_inner(o, w, sn, cn, dn, rm);
+    } else {
+        sum += 8.0 * pi_inner(o, w, sn, cn, dn, 2.0);
+    }
+    return hd + o->dirw * sum / o->c_r;
+}
+
 static double radial_time(const umb_kx_orbit *o, double w, double sn, double cn, double dn)
 {
     if (o->roots.cls == UMB_KX_COMPLEX4)
         return NAN;
+    if (o->inner)
+        return radial_time_inner(o, w, sn, cn, dn);
     if (o->roots.cls == UMB_KX_COMPLEX2)
         return radial_time_complex(o, w, sn, cn, dn, NULL);
     return radial_time_real(o, w, sn, cn, dn);
@@ -853,7 +969,7 @@ static void time_setup(umb_kx_orbit *o)
         o->t_start = -q->r1 + rest + lcoef * lreg - 2.0 * log(2.0);
         return;
     }
-    o->t_lin = q->r3 * q->r3 + 2.0 * q->r3 + 4.0;
+    o->t_lin = o->inner ? q->r1 * q->r1 + 2.0 * q->r1 + 4.0 : q->r3 * q->r3 + 2.0 * q->r3 + 4.0;
     if (!o->from_inf) {
         double sn, cn, dn;
         umb_jacobi(o->w_start, o->m, o->m1, o->kk, &sn, &cn, &dn);

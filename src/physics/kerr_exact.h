@@ -65,6 +65,8 @@ typedef struct {
     double a, lambda, eta, e;      /* constants; e = the ray's E (sigma = E * tracer Mino time) */
     double rp, rm;                 /* horizons */
     umb_kx_roots roots;
+    int inner;                     /* TURN orbit seen from a camera in r+ < r <= r3 (the region
+                                      between the horizon and the photon shell's inner root) */
     /* radial: phase w (Legendre argument of the Jacobi form), w = w_start - ws * sigma */
     double m, m1, kk;              /* parameter k^2, 1 - k^2, K(k^2) */
     double c_r;                    /* |dw/dsigma| */
@@ -92,9 +94,10 @@ typedef struct {
 } umb_kx_orbit;
 
 /* Sets up the orbit of a backward ray made by umb_kerr_ray_distant or umb_kerr_ray_zamo.
- * Returns 0, or -1 where the closed form does not cover the ray (E <= 0, |a| = 0 handled,
- * COMPLEX4 radial class, a ZAMO camera between r2 and r3 of a TURN orbit, non-finite data): a
- * caller then traces it numerically. */
+ * Returns 0, or -1 where the closed form does not cover the ray: E <= 0 (photons of negative
+ * energy, seen from inside the ergoregion), |a| > 1 - 1.25e-9 (r+ - r- < 1e-4), an escaping
+ * ray with eta < 0 or of the MIXED class, an eta = 0 ray off the equatorial plane, an exact
+ * double root of R, non-finite data. A caller then traces it numerically. */
 int umb_kx_orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray);
 
 /* Radius at backward Mino time sigma in [0, sigma_end] (Jacobi inversion, GLa B46, B75,
