@@ -183,7 +183,7 @@ static umb_trace_opts tight(int disk, double r_in, double r_out)
 static void compare_ray(const umb_kerr_ray *ray, worst_t *w)
 {
     umb_kx_orbit o;
-    const int rc = umb_kx_orbit_init(&o, ray);
+    const int rc = umb_kx_orbit_init(&o, ray, UMB_KX_PHI | UMB_KX_TIME);
     CHECK(rc == 0);
     if (rc != 0) {
         printf("RC a %.17g th %.17g lam %.17g eta %.17g u0 %g du0 %g cls %d\n", ray->a, ray->theta_o, ray->lambda, ray->eta, ray->u0, ray->du0, o.roots.cls);
@@ -303,7 +303,7 @@ static void test_against_tracer(void)
             umb_kerr_ray ray;
             CHECK(umb_kerr_ray_zamo(a, r_o, th, n, &ray) == 0);
             umb_kx_orbit o;
-            if (umb_kx_orbit_init(&o, &ray) != 0)
+            if (umb_kx_orbit_init(&o, &ray, UMB_KX_PHI | UMB_KX_TIME) != 0)
                 continue; /* a camera inside the photon region, or E <= 0: not covered */
             compare_ray(&ray, &w);
         }
@@ -321,7 +321,7 @@ static void test_against_tracer(void)
                 n[k] /= nn;
             umb_kerr_ray ray;
             umb_kx_orbit o;
-            if (umb_kerr_ray_zamo(a, r_o, th, n, &ray) != 0 || umb_kx_orbit_init(&o, &ray) != 0 ||
+            if (umb_kerr_ray_zamo(a, r_o, th, n, &ray) != 0 || umb_kx_orbit_init(&o, &ray, UMB_KX_PHI | UMB_KX_TIME) != 0 ||
                 !o.inner)
                 continue;
             inner++;
@@ -337,7 +337,7 @@ static void test_against_tracer(void)
         umb_kerr_ray ray;
         umb_kx_orbit o;
         umb_kerr_ray_distant(a, th, -1.5 - 0.8 * urand(), 2.0 * urand() - 1.0, &ray);
-        if (umb_kx_orbit_init(&o, &ray) != 0 || o.roots.cls != UMB_KX_FALL ||
+        if (umb_kx_orbit_init(&o, &ray, UMB_KX_PHI | UMB_KX_TIME) != 0 || o.roots.cls != UMB_KX_FALL ||
             umb_kx_crossing_count(&o) == 0)
             continue;
         fall++;
@@ -362,9 +362,9 @@ static void test_coverage(void)
     umb_kerr_ray ray;
     umb_kx_orbit o;
     umb_kerr_ray_distant(1.0, 60.0 * DEG, 3.0, 4.0, &ray);
-    CHECK(umb_kx_orbit_init(&o, &ray) == -1);
+    CHECK(umb_kx_orbit_init(&o, &ray, UMB_KX_PHI | UMB_KX_TIME) == -1);
     umb_kerr_ray_distant(-1.0, 60.0 * DEG, 3.0, 4.0, &ray);
-    CHECK(umb_kx_orbit_init(&o, &ray) == -1);
+    CHECK(umb_kx_orbit_init(&o, &ray, UMB_KX_PHI | UMB_KX_TIME) == -1);
     /* eta < 0 (vortical, four complex roots): near the axis with |lambda| < a; from infinity
      * always captured, without crossings: the Mino time to the horizon */
     worst_t wv = {0};
@@ -372,7 +372,7 @@ static void test_coverage(void)
         const double a = i % 2 ? 0.9 : -0.998, th = i % 4 < 2 ? 0.0 : (1.0 + 2.0 * urand()) * DEG;
         umb_kerr_ray_distant(a, th, 0.6 * urand() - 0.3, 0.6 * urand() - 0.3, &ray);
         CHECK(ray.eta < 0.0);
-        CHECK(umb_kx_orbit_init(&o, &ray) == 0);
+        CHECK(umb_kx_orbit_init(&o, &ray, UMB_KX_PHI | UMB_KX_TIME) == 0);
         CHECK(o.roots.cls == UMB_KX_COMPLEX4 && !o.escapes && umb_kx_crossing_count(&o) == 0);
         compare_ray(&ray, &wv);
     }
@@ -391,7 +391,7 @@ static void test_coverage(void)
                                                   &ray);
         if (rc != 0)
             continue;
-        if (umb_kx_orbit_init(&o, &ray) != 0) {
+        if (umb_kx_orbit_init(&o, &ray, UMB_KX_PHI | UMB_KX_TIME) != 0) {
             refused++;
             continue;
         }
@@ -409,6 +409,17 @@ static void test_coverage(void)
         CHECK(ok);
     }
     CHECK(covered > 2000);
+    /* without UMB_KX_PHI | UMB_KX_TIME: the same r, NaN phi and t */
+    umb_kerr_ray_distant(0.9, 60.0 * DEG, 2.0, -6.0, &ray);
+    umb_kx_orbit o0;
+    CHECK(umb_kx_orbit_init(&o0, &ray, 0) == 0 &&
+          umb_kx_orbit_init(&o, &ray, UMB_KX_PHI | UMB_KX_TIME) == 0);
+    {
+        double s0, r0, p0, t0, s1, r1, p1, t1;
+        CHECK(umb_kx_crossing(&o0, 0, &s0, &r0, &p0, &t0) == 1);
+        CHECK(umb_kx_crossing(&o, 0, &s1, &r1, &p1, &t1) == 1);
+        CHECK(r0 == r1 && s0 == s1 && isnan(p0) && isnan(t0) && isfinite(p1) && isfinite(t1));
+    }
     printf("coverage: %d rays set up, %d refused (|a| = 1, escaping eta < 0, E <= 0, photon "
            "region)\n",
            covered, refused);
@@ -452,7 +463,7 @@ static void test_schwarzschild_limit(void)
         umb_kerr_ray ray;
         umb_kerr_ray_distant(0.0, th, alpha, beta, &ray);
         umb_kx_orbit o;
-        CHECK(umb_kx_orbit_init(&o, &ray) == 0);
+        CHECK(umb_kx_orbit_init(&o, &ray, UMB_KX_PHI | UMB_KX_TIME) == 0);
         umb_ray sr;
         schw_from_screen(th, alpha, beta, &sr);
         for (int k = 0; k < 3; k++) {
@@ -486,7 +497,7 @@ static void test_schwarzschild_limit(void)
                 umb_kerr_ray_distant(as, th, alpha, beta, &rs);
                 umb_kx_orbit os;
                 double s2, r2, phi2, t2;
-                CHECK(umb_kx_orbit_init(&os, &rs) == 0);
+                CHECK(umb_kx_orbit_init(&os, &rs, UMB_KX_PHI | UMB_KX_TIME) == 0);
                 CHECK(umb_kx_crossing(&os, k, &s2, &r2, &phi2, &t2) == 1);
                 resp[e] = fmax(fabs(r2 - r) / r, fmax(fabs(remainder(phi2 - phi, 2.0 * UMB_PI)),
                                                       fabs(t2 - t) / (1.0 + fabs(t)))) /
@@ -525,28 +536,28 @@ static void report_cost(void)
     const double t0 = now();
     umb_kx_orbit o;
     for (int i = 0; i < N; i++) {
-        umb_kx_orbit_init(&o, &rays[i % 64]);
+        umb_kx_orbit_init(&o, &rays[i % 64], 0);
         sink += o.sigma_end;
     }
     const double t1 = now();
     long nc = 0;
     for (int i = 0; i < N; i++) {
-        umb_kx_orbit_init(&o, &rays[i % 64]);
+        umb_kx_orbit_init(&o, &rays[i % 64], 0);
         double s, r;
         if (umb_kx_crossing(&o, 0, &s, &r, NULL, NULL))
             sink += r, nc++;
     }
     const double t2 = now();
     for (int i = 0; i < N; i++) {
-        umb_kx_orbit_init(&o, &rays[i % 64]);
+        umb_kx_orbit_init(&o, &rays[i % 64], UMB_KX_PHI | UMB_KX_TIME);
         double s, r, phi, t;
         if (umb_kx_crossing(&o, 0, &s, &r, &phi, &t))
             sink += r + phi + t;
     }
     const double t3 = now();
     CHECK(isfinite(sink));
-    printf("cost (a = 0.9, one core): set-up %.2f us, + first crossing r %.2f us, + its phi and t "
-           "%.2f us (%ld of %d rays cross)\n",
+    printf("cost (a = 0.9, one core): set-up %.2f us, + first crossing r %.2f us, + the phi and t "
+           "constants and the crossing's phi and t %.2f us (%ld of %d rays cross)\n",
            (t1 - t0) / N * 1e6, (t2 - t1 - (t1 - t0)) / N * 1e6, (t3 - t2 - (t2 - t1)) / N * 1e6,
            nc, N);
 }

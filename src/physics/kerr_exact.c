@@ -326,13 +326,19 @@ static void time_setup(umb_kx_orbit *o);
 #define MIN_HORIZON_SPLIT 1e-4
 
 static int orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray);
+static double radial_phi_at(const umb_kx_orbit *o, double w);
 
-int umb_kx_orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray)
+int umb_kx_orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray, unsigned want)
 {
+    o->want = want;
     if (orbit_init(o, ray) != 0)
         return -1;
+    o->phir_start = 0.0;
+    if ((want & UMB_KX_PHI) && o->roots.cls != UMB_KX_COMPLEX4)
+        o->phir_start = radial_phi_at(o, o->w_start);
     /* an exact double root (K infinite), or anything else the formulas could not represent */
     const double v[] = {o->kk, o->c_r, o->w_start, o->w_end, o->sigma_end, o->t_lin, o->t_start,
+                        o->phir_start,
                         o->kk_th, o->v_start, o->gphi_half, o->gt_half, o->gphi_start,
                         o->gt_start, o->dv_first, o->dv_turn, o->phi_dep};
     for (unsigned i = 0; i < sizeof v / sizeof v[0]; i++)
@@ -449,7 +455,9 @@ static int orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray)
 radial_done:
     o->sigma_end = fmax(0.0, o->dirw * (o->w_end - o->w_start) / o->c_r);
     o->from_inf = isinf(r_o);
-    time_setup(o);
+    o->t_lin = o->t_start = 0.0;
+    if (o->want & UMB_KX_TIME)
+        time_setup(o);
 
     /* Angular set-up */
     double up, A, B;
@@ -584,11 +592,15 @@ int umb_kx_crossing(const umb_kx_orbit *o, int n, double *sigma, double *r, doub
         const double kq = o->eta + (o->lambda - o->a) * (o->lambda - o->a);
         *r = 1.0 / (s * (1.0 + (2.0 * cc - kq) * s * s / 6.0));
     }
-    if (phi) {
+    if (phi && !(o->want & UMB_KX_PHI))
+        *phi = NAN;
+    else if (phi) {
         const double gphi_v = 2.0 * (j0 + n) * o->gphi_half;
         *phi = angular_phi(o, v, o->dv_first + 2.0 * kk * n, gphi_v) - radial_phi(o, w);
     }
-    if (t && o->from_inf && s < 1e-5) {
+    if (t && !(o->want & UMB_KX_TIME)) {
+        *t = NAN;
+    } else if (t && o->from_inf && s < 1e-5) {
         /* as r: the series at infinity. kerr.c's F = t_b + r_* has rate
          * K/2 + a lambda - a^2 sin^2 theta at u = 0 (E = 1), so t_b = -r_*(r) + that sigma,
          * error O(sigma^2) */
@@ -634,6 +646,8 @@ int umb_kx_escape_direction(const umb_kx_orbit *o, double *theta, double *phi)
 
 double umb_kx_phi(const umb_kx_orbit *o, double sigma)
 {
+    if (!(o->want & UMB_KX_PHI))
+        return NAN;
     const double v = o->polar_motion ? o->v_start + o->c_th * sigma : sigma;
     double gphi = 0.0, gt;
     if (o->polar_motion && o->lambda != 0.0)
@@ -818,7 +832,7 @@ static double radial_phi_at(const umb_kx_orbit *o, double w)
 static double radial_phi(const umb_kx_orbit *o, double w)
 {
     /* sigma = dirw (w - w_start) / c_r, so int f dsigma = dirw (P(w) - P(w_start)) / c_r */
-    return o->dirw * (radial_phi_at(o, w) - radial_phi_at(o, o->w_start)) / o->c_r;
+    return o->dirw * (radial_phi_at(o, w) - o->phir_start) / o->c_r;
 }
 
 /* ---------------------------------------------------------------------------------------- */
@@ -1004,6 +1018,8 @@ static void time_setup(umb_kx_orbit *o)
 
 double umb_kx_time(const umb_kx_orbit *o, double sigma)
 {
+    if (!(o->want & UMB_KX_TIME))
+        return NAN;
     double sn, cn, dn;
     const double w = o->w_start + o->dirw * o->c_r * sigma;
     umb_jacobi(w, o->m, o->m1, o->kk, &sn, &cn, &dn);

@@ -88,17 +88,22 @@ typedef struct {
     double gphi_start, gt_start;   /* the same from the equator (v = 0) to the start */
     double phi_dep;                /* lambda = 0: azimuth the sphere point moves off along */
     /* time: t_b = t_rad(w) + t_lin sigma - t_start + angular part */
+    unsigned want;                 /* UMB_KX_PHI | UMB_KX_TIME: what was set up */
+    double phir_start;             /* the radial phi antiderivative at the start */
     int from_inf;                  /* the camera is at infinity */
     double sin2_o;                 /* sin^2 theta at the camera */
     double t_lin, t_start;
 } umb_kx_orbit;
 
-/* Sets up the orbit of a backward ray made by umb_kerr_ray_distant or umb_kerr_ray_zamo.
- * Returns 0, or -1 where the closed form does not cover the ray: E <= 0 (photons of negative
+/* Sets up the orbit of a backward ray made by umb_kerr_ray_distant or umb_kerr_ray_zamo, with
+ * the constants for phi (want & UMB_KX_PHI) and t (want & UMB_KX_TIME) if asked for: without
+ * them, the phi and t outputs below are NaN (r, Mino times, counts and theta need neither;
+ * the time's constants cost about 0.4 us a ray). Returns 0, or -1 where the closed form does not cover the ray: E <= 0 (photons of negative
  * energy, seen from inside the ergoregion), |a| > 1 - 1.25e-9 (r+ - r- < 1e-4), an escaping
  * ray with eta < 0 or of the MIXED class, an eta = 0 ray off the equatorial plane, an exact
  * double root of R, non-finite data. A caller then traces it numerically. */
-int umb_kx_orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray);
+enum { UMB_KX_PHI = 1, UMB_KX_TIME = 2 };
+int umb_kx_orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray, unsigned want);
 
 /* Radius at backward Mino time sigma in [0, sigma_end] (Jacobi inversion, GLa B46, B75,
  * B109). */
