@@ -95,11 +95,17 @@ static void test_roots(void)
                 CHECK_NEAR(q.r3, rc, 1e-6 * rc);
                 CHECK(q.r4 < 1e-6 * rc);
             }
-            umb_kx_roots qo, qi;
-            umb_kx_radial_roots(a, lam, eta * (1.0 + 1e-6), &qo);
-            umb_kx_radial_roots(a, lam, eta * (1.0 - 1e-6), &qi);
-            CHECK(qo.cls == UMB_KX_TURN);
-            CHECK(qi.cls == UMB_KX_COMPLEX2);
+            /* classification holds to 1e-12 of the critical curve (the rounding of R's
+             * coefficients is ~1e-16 of them); at a = 0.001 only to 1e-9, because the
+             * reference eta itself, r^3 (4 a^2 - r (r - 3)^2) / (a^2 (r - 1)^2), loses ~1e-10
+             * to the cancellation of two terms of size a^2 */
+            for (double d = 1e-6; d >= (fabs(a) < 0.01 ? 1e-9 : 1e-12); d *= 1e-3) {
+                umb_kx_roots qo, qi;
+                umb_kx_radial_roots(a, lam, eta * (1.0 + d), &qo);
+                umb_kx_radial_roots(a, lam, eta * (1.0 - d), &qi);
+                CHECK(qo.cls == UMB_KX_TURN);
+                CHECK(qi.cls == UMB_KX_COMPLEX2);
+            }
         }
     }
     /* a -> 0: Schwarzschild's r (r^3 - b^2 r + 2 b^2) with b^2 = eta + lambda^2 */
@@ -231,6 +237,15 @@ static void compare_ray(const umb_kerr_ray *ray, worst_t *w)
         double s, r, phi, t;
         CHECK(umb_kx_crossing(&o, k, &s, &r, &phi, &t) == 1);
         CHECK_NEAR(r, det.r_cross[k], 1e-9 * det.r_cross[k]);
+        /* the general functions of sigma (incomplete angular integrals) agree with the crossing's
+         * (complete ones), and I_r inverts r(sigma) on one of the legs */
+        if (r < 1e5) {
+            CHECK_NEAR(umb_kx_radius(&o, s), r, 1e-12 * r);
+            CHECK_NEAR(umb_kx_phi(&o, s), phi, 1e-11 * (1.0 + fabs(phi)));
+            CHECK_NEAR(umb_kx_time(&o, s), t, 1e-11 * (1.0 + fabs(t)));
+            const double s0 = umb_kx_mino_at_radius(&o, r, 0), s1 = umb_kx_mino_at_radius(&o, r, 1);
+            CHECK(fabs(s0 - s) <= 1e-10 * s || fabs(s1 - s) <= 1e-10 * s);
+        }
         w->r = fmax(w->r, fabs(r / det.r_cross[k] - 1.0));
         /* the tracer's azimuth, time and Mino time at this crossing: a disk there alone */
         umb_trace_opts od = tight(1, r * (1.0 - 1e-9), r * (1.0 + 1e-9));
