@@ -60,8 +60,8 @@ static void test_roots(void)
             CHECK(q.r1 < q.r2 && q.r2 < umb_kerr_horizon(a) && q.r4 > 0.0);
             /* Vieta: the roots sum to zero, so 2 re = -(r1 + r2) */
             CHECK_NEAR(2.0 * q.r3, -(q.r1 + q.r2), 1e-12 * (fabs(q.r1) + fabs(q.r2)));
-            worst = fmax(worst, fmax(root_residual(a, lam, eta, q.r1),
-                                     root_residual(a, lam, eta, q.r2)));
+            worst = fmax(worst,
+                         fmax(root_residual(a, lam, eta, q.r1), root_residual(a, lam, eta, q.r2)));
         } else {
             CHECK(q.cls == UMB_KX_TURN || q.cls == UMB_KX_FALL);
             n_turn += q.cls == UMB_KX_TURN;
@@ -180,8 +180,7 @@ typedef struct {
 
 static umb_trace_opts tight(int disk, double r_in, double r_out)
 {
-    umb_trace_opts o = {UMB_INTEGRATOR_DOPRI5, 1e-13, 0.002, 400000, disk, r_in, r_out,
-                        1, 40.0, 1};
+    umb_trace_opts o = {UMB_INTEGRATOR_DOPRI5, 1e-13, 0.002, 400000, disk, r_in, r_out, 1, 40.0, 1};
     return o;
 }
 
@@ -192,7 +191,8 @@ static void compare_ray(const umb_kerr_ray *ray, worst_t *w)
     const int rc = umb_kx_orbit_init(&o, ray, UMB_KX_PHI | UMB_KX_TIME);
     CHECK(rc == 0);
     if (rc != 0) {
-        printf("RC a %.17g th %.17g lam %.17g eta %.17g u0 %g du0 %g cls %d\n", ray->a, ray->theta_o, ray->lambda, ray->eta, ray->u0, ray->du0, o.roots.cls);
+        printf("RC a %.17g th %.17g lam %.17g eta %.17g u0 %g du0 %g cls %d\n", ray->a,
+               ray->theta_o, ray->lambda, ray->eta, ray->u0, ray->du0, o.roots.cls);
         return;
     }
     umb_trace_opts op = tight(0, 0.0, 0.0);
@@ -281,8 +281,8 @@ static void test_against_tracer(void)
             const double th = incl[ti];
             /* screen points: a fixed set, random ones, and pairs 1e-6 and 1e-3 either side of
              * the critical curve (rays winding up to four times) */
-            double pts[24][2] = {{5, 3}, {-4, 2}, {2, -6}, {0.5, 7}, {-6, -1}, {0, 5}, {3, 0.01},
-                                 {0, -8}};
+            double pts[24][2] = {{5, 3},   {-4, 2}, {2, -6},   {0.5, 7},
+                                 {-6, -1}, {0, 5},  {3, 0.01}, {0, -8}};
             int np = 8;
             for (int i = 0; i < 6; i++, np++)
                 pts[np][0] = 24.0 * urand() - 12.0, pts[np][1] = 24.0 * urand() - 12.0;
@@ -336,8 +336,8 @@ static void test_against_tracer(void)
                 n[k] /= nn;
             umb_kerr_ray ray;
             umb_kx_orbit o;
-            if (umb_kerr_ray_zamo(a, r_o, th, n, &ray) != 0 || umb_kx_orbit_init(&o, &ray, UMB_KX_PHI | UMB_KX_TIME) != 0 ||
-                !o.inner)
+            if (umb_kerr_ray_zamo(a, r_o, th, n, &ray) != 0 ||
+                umb_kx_orbit_init(&o, &ray, UMB_KX_PHI | UMB_KX_TIME) != 0 || !o.inner)
                 continue;
             inner++;
             compare_ray(&ray, &w);
@@ -352,8 +352,8 @@ static void test_against_tracer(void)
         umb_kerr_ray ray;
         umb_kx_orbit o;
         umb_kerr_ray_distant(a, th, -1.5 - 0.8 * urand(), 2.0 * urand() - 1.0, &ray);
-        if (umb_kx_orbit_init(&o, &ray, UMB_KX_PHI | UMB_KX_TIME) != 0 || o.roots.cls != UMB_KX_FALL ||
-            umb_kx_crossing_count(&o) == 0)
+        if (umb_kx_orbit_init(&o, &ray, UMB_KX_PHI | UMB_KX_TIME) != 0 ||
+            o.roots.cls != UMB_KX_FALL || umb_kx_crossing_count(&o) == 0)
             continue;
         fall++;
         compare_ray(&ray, &w);
@@ -365,8 +365,8 @@ static void test_against_tracer(void)
            "crossings (orders 0-3: %d %d %d %d); worst "
            "relative r %.2g, Mino time %.2g, |dphi| %.2g, |dt|/(1+|t|) %.2g, escape direction "
            "%.2g\n",
-           w.rays, inner, fall, w.crossings, w.orders[0], w.orders[1], w.orders[2], w.orders[3], w.r, w.sigma,
-           w.phi, w.t, w.dir);
+           w.rays, inner, fall, w.crossings, w.orders[0], w.orders[1], w.orders[2], w.orders[3],
+           w.r, w.sigma, w.phi, w.t, w.dir);
 }
 
 /* Where the closed form does not apply it says so (-1) rather than return NaN: |a| = 1, an
@@ -396,14 +396,15 @@ static void test_coverage(void)
     int covered = 0, refused = 0;
     for (int i = 0; i < 3000; i++) {
         const double a = i % 7 == 0 ? (i % 2 ? 1.0 : -1.0) : i % 7 == 1 ? 0.0 : 2.0 * urand() - 1.0;
-        const double th = i % 5 == 0 ? 0.0 : i % 5 == 1 ? UMB_PI : i % 5 == 2 ? 0.5 * UMB_PI
-                                                                            : UMB_PI * urand();
-        const int rc = i % 3 == 0
-                           ? umb_kerr_ray_zamo(a, umb_kerr_horizon(a) + 6.0 * urand() + 1e-3, th,
-                                               (double[3]){0.6 * urand() - 0.3, 0.8, 0.6 * urand()},
-                                               &ray)
-                           : umb_kerr_ray_distant(a, th, 20.0 * urand() - 10.0, 20.0 * urand() - 10.0,
-                                                  &ray);
+        const double th = i % 5 == 0   ? 0.0
+                          : i % 5 == 1 ? UMB_PI
+                          : i % 5 == 2 ? 0.5 * UMB_PI
+                                       : UMB_PI * urand();
+        const int rc =
+            i % 3 == 0
+                ? umb_kerr_ray_zamo(a, umb_kerr_horizon(a) + 6.0 * urand() + 1e-3, th,
+                                    (double[3]){0.6 * urand() - 0.3, 0.8, 0.6 * urand()}, &ray)
+                : umb_kerr_ray_distant(a, th, 20.0 * urand() - 10.0, 20.0 * urand() - 10.0, &ray);
         if (rc != 0)
             continue;
         if (umb_kx_orbit_init(&o, &ray, UMB_KX_PHI | UMB_KX_TIME) != 0) {
@@ -485,8 +486,8 @@ static void test_schwarzschild_limit(void)
             double s, r, phi, t;
             if (!umb_kx_crossing(&o, k, &s, &r, &phi, &t))
                 break;
-            umb_trace_opts oa = {UMB_INTEGRATOR_ANALYTIC, 1e-12, 0.002, 100000, 1,
-                                 r * (1.0 - 1e-9), r * (1.0 + 1e-9), 1, 40.0, 1};
+            umb_trace_opts oa = {UMB_INTEGRATOR_ANALYTIC, 1e-12, 0.002, 100000, 1, r * (1.0 - 1e-9),
+                                 r * (1.0 + 1e-9),        1,     40.0,  1};
             umb_trace_result res;
             umb_trace(&sr, &oa, &res);
             CHECK(res.hit == UMB_HIT_DISK && res.order == k);

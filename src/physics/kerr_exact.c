@@ -19,7 +19,8 @@
  *   COMPLEX2 (r > r2): cn w = (A (r - r1) - B (r - r2)) / (A (r - r1) + B (r - r2)),
  *       A = |r2 - r3|, B = |r1 - r3|, k^2 = ((A + B)^2 - r21^2) / (4 A B), dw/dsigma = sqrt(A B),
  *       r = ((B r2 - A r1) + (B r2 + A r1) cn w) / ((B - A) + (B + A) cn w)   (GLa B75);
- *   COMPLEX4 (eta < 0, captured side only): w = F(atan x + atan g0), x = (r - b2)/a2 (GLa B83-B109).
+ *   COMPLEX4 (eta < 0, captured side only): w = F(atan x + atan g0), x = (r - b2)/a2
+ *       (GLa B83-B109).
  * The backward ray from a camera moving inward decreases w (FALL, TURN: through w = 0, the
  * turning point r4, on to the escape at -w_inf).
  *
@@ -403,9 +404,7 @@ static int orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray)
             o->w_end = -winf;
             o->escapes = 1;
         }
-        o->rmin = o->escapes ? (in && q->cls == UMB_KX_TURN ? q->r4 : r_o) : o->rp;
-        if (!o->escapes)
-            o->rmin = o->rp;
+        o->rmin = !o->escapes ? o->rp : in && q->cls == UMB_KX_TURN ? q->r4 : r_o;
     } else if (q->cls == UMB_KX_COMPLEX2) {
         const double re = q->r3, im = q->r4, r21 = q->r2 - q->r1;
         o->aa = hypot(re - q->r2, im);
@@ -554,7 +553,8 @@ static double angular_phi(const umb_kx_orbit *o, double v, double dv, double gph
     if (o->lambda != 0.0)
         return -o->lambda * (gphi_v - o->gphi_start);
     /* lambda = 0: the meridian, pi at every pole (turning point) passed after the start */
-    const double passes = dv >= o->dv_turn ? floor((dv - o->dv_turn) / (2.0 * o->kk_th)) + 1.0 : 0.0;
+    const double passes =
+        dv >= o->dv_turn ? floor((dv - o->dv_turn) / (2.0 * o->kk_th)) + 1.0 : 0.0;
     return o->phi_dep + UMB_PI * passes;
 }
 
@@ -646,8 +646,8 @@ int umb_kx_escape_direction(const umb_kx_orbit *o, double *theta, double *phi)
 
 double umb_kx_phi(const umb_kx_orbit *o, double sigma)
 {
-    if (!(o->want & UMB_KX_PHI))
-        return NAN;
+    if (!(o->want & UMB_KX_PHI) || o->eta < 0.0)
+        return NAN; /* eta < 0: a captured vortical ray, whose angular part is not set up */
     const double v = o->polar_motion ? o->v_start + o->c_th * sigma : sigma;
     double gphi = 0.0, gt;
     if (o->polar_motion && o->lambda != 0.0)
@@ -659,9 +659,10 @@ double umb_kx_phi(const umb_kx_orbit *o, double sigma)
 /* int_0^w dw' / (r(w') - r_s) on a FALL/TURN orbit (r_s = r+-, any not on the ray):
  *   w / (r4 - r_s) - r43 r41 / (3 (r4 - r_s)^2 r31) sn^3 R_J(cn^2, dn^2, 1, 1 - n sn^2),
  *   n = (r3 - r_s) r41 / ((r4 - r_s) r31)
- * any r_s not on the ray (1/(r - r_s) is c0 + c1 / (1 - n sn^2) by GLa B46; DLMF 19.25.14 for Pi(n; am w | k^2), whose
- * first-kind part combines with c0 w; GLa B50 and B53 in another arrangement). */
-static double pi_any(const umb_kx_orbit *o, double n, double w, double sn, double cn, double dn);
+ * any r_s not on the ray (1/(r - r_s) is c0 + c1 / (1 - n sn^2) by GLa B46; DLMF 19.25.14 for
+ * Pi(n; am w | k^2), whose first-kind part combines with c0 w; GLa B50 and B53 in another
+ * arrangement). */
+static double pi_any(const umb_kx_orbit *o, double n, double sn, double cn, double dn);
 
 static double pi_real(const umb_kx_orbit *o, double w, double sn, double cn, double dn, double rs)
 {
@@ -674,7 +675,7 @@ static double pi_real(const umb_kx_orbit *o, double w, double sn, double cn, dou
     if (!(p > 0.0)) {
         /* past the pole 1 - n sn^2 = 0, which is r = r_s: r+ above r4 on a FALL orbit, the
          * ray between it and infinity; (n/3) sn^3 R_J = Pi - w, Pi as a principal value */
-        return w / r4s - r43 * r41 * (pi_any(o, n, w, sn, cn, dn) - w) / (n * r4s * r4s * r31);
+        return w / r4s - r43 * r41 * (pi_any(o, n, sn, cn, dn) - w) / (n * r4s * r4s * r31);
     }
     const double rj = s3 != 0.0 ? umb_carlson_rj(cn * cn, dn * dn, 1.0, p) : 0.0;
     return w / r4s - r43 * r41 / (3.0 * r4s * r4s * r31) * s3 * rj;
@@ -684,8 +685,9 @@ static double pi_real(const umb_kx_orbit *o, double w, double sn, double cn, dou
  * 1/(1 + nu c) = (1 - nu c) / ((1 - nu^2)(1 - n sn^2)), n = nu^2 / (nu^2 - 1), so it is
  * (Pi(n; am w) - nu int cn dw / (1 - n sn^2)) / (1 - nu^2) (Byrd and Friedman 341.03; GLa's R_1,
  * B62), with int cn dw / (1 - n sn^2) = sn R_C(dn^2, 1 - n sn^2) (an elementary integral in
- * y = sn, written as R_C's arctan/artanh, DLMF 19.2.18-19.2.20, checked by differentiation). For n < 0, Pi by R_J (DLMF 19.25.14). For n > 1 (the circular
- * case), Pi(n) = F - Pi(m/n) + sn R_C(cn^2 dn^2, (1 - n sn^2)(1 - m sn^2/n)) (DLMF 19.7.9, 19.7.10),
+ * y = sn, written as R_C's arctan/artanh, DLMF 19.2.18-19.2.20, checked by differentiation).
+ * For n < 0, Pi by R_J (DLMF 19.25.14). For n > 1 (the circular case),
+ * Pi(n) = F - Pi(m/n) + sn R_C(cn^2 dn^2, (1 - n sn^2)(1 - m sn^2/n)) (DLMF 19.7.9, 19.7.10),
  * and the two R_C are both logarithms with the coefficient
  * kappa = |nu| sqrt(nu^2 - 1) / sqrt(m + m1 nu^2): combined, their singular factors
  * |1 - n sn^2| cancel where 1 + nu cn stays positive (nu > 0 on [0, K]), and remain, as the
@@ -699,7 +701,8 @@ static double cn_pole_antideriv(double nu, double m, double m1, double sn, doubl
     const double f = sn * umb_carlson_rf(cn * cn, dn * dn, 1.0);
     if (nu2 < 1.0) {
         const double n = nu2 / (nu2 - 1.0), p = 1.0 - n * s2;
-        const double pi = f + (s2 != 0.0 ? n / 3.0 * s2 * sn * umb_carlson_rj(cn * cn, dn * dn, 1.0, p) : 0.0);
+        const double rj = s2 != 0.0 ? umb_carlson_rj(cn * cn, dn * dn, 1.0, p) : 0.0;
+        const double pi = f + n / 3.0 * s2 * sn * rj;
         return (pi - nu * sn * umb_carlson_rc(dn * dn, p)) / (1.0 - nu2);
     }
     const double n = nu2 / (nu2 - 1.0), mn = m / n;
@@ -708,7 +711,8 @@ static double cn_pole_antideriv(double nu, double m, double m1, double sn, doubl
     const double p2 = q / (fabs(nu) * sqrt(nu2 - 1.0)); /* sqrt((n - 1)(n - m)/n) */
     const double snm = q / sqrt(nu2 - 1.0);               /* sqrt(n - m) */
     const double f_minus_pi_mn =
-        s2 != 0.0 ? -mn / 3.0 * s2 * sn * umb_carlson_rj(cn * cn, dn * dn, 1.0, 1.0 - mn * s2) : 0.0;
+        s2 != 0.0 ? -mn / 3.0 * s2 * sn * umb_carlson_rj(cn * cn, dn * dn, 1.0, 1.0 - mn * s2)
+                  : 0.0;
     double comb;
     if (nu > 0.0)
         comb = log((cn * dn + sn * p2) / (dn + sn * snm)) - 0.5 * log1p(-mn * s2);
@@ -777,7 +781,7 @@ static double pi_complex(const umb_kx_orbit *o, double w, double sn, double cn, 
  * the Cauchy principal value F - Pi(m/n) + sn R_C(cn^2 dn^2, (1 - n sn^2)(1 - m sn^2/n))
  * (DLMF 19.7.9, 19.6.5: K - Pi(m/n) complete), an antiderivative on either side of the pole.
  * Beyond K: Pi(w) = 2 Pi(K) - Pi(2K - w). */
-static double pi_any(const umb_kx_orbit *o, double n, double w, double sn, double cn, double dn)
+static double pi_any(const umb_kx_orbit *o, double n, double sn, double cn, double dn)
 {
     const double s2 = sn * sn, s3 = s2 * sn, c2 = cn * cn, d2 = dn * dn;
     double half, full;
@@ -796,19 +800,19 @@ static double pi_any(const umb_kx_orbit *o, double n, double w, double sn, doubl
             return half;
         full = -mn / 3.0 * umb_carlson_rj(0.0, o->m1, 1.0, 1.0 - mn);
     }
-    (void)w;
     return 2.0 * full - half;
 }
 
 /* int_0^w dw' / (r(w') - r_s) on a TURN orbit's inner region: with S = sn^2,
  * 1/(r - r_s) = (r31 - r32 S) / ((r2 - r_s) r31 + r32 (r_s - r1) S), so
- * = -w / (r_s - r1) + r21 Pi(n; am w) / ((r2 - r_s)(r_s - r1)), n = r32 (r_s - r1) / ((r_s - r2) r31). */
+ * = -w / (r_s - r1) + r21 Pi(n; am w) / ((r2 - r_s)(r_s - r1)),
+ * n = r32 (r_s - r1) / ((r_s - r2) r31). */
 static double pi_inner(const umb_kx_orbit *o, double w, double sn, double cn, double dn, double rs)
 {
     const umb_kx_roots *q = &o->roots;
     const double r31 = q->r3 - q->r1, r32 = q->r3 - q->r2, r21 = q->r2 - q->r1;
     const double n = r32 * (rs - q->r1) / ((rs - q->r2) * r31);
-    return -w / (rs - q->r1) + r21 * pi_any(o, n, w, sn, cn, dn) / ((q->r2 - rs) * (rs - q->r1));
+    return -w / (rs - q->r1) + r21 * pi_any(o, n, sn, cn, dn) / ((q->r2 - rs) * (rs - q->r1));
 }
 
 static double radial_phi_at(const umb_kx_orbit *o, double w)
@@ -821,7 +825,8 @@ static double radial_phi_at(const umb_kx_orbit *o, double w)
     umb_jacobi(w, o->m, o->m1, o->kk, &sn, &cn, &dn);
     const double a = o->a, lam = o->lambda, rp = o->rp, rm = o->rm;
     /* a (2 r - a lambda) / Delta = d+ / (r - r+) + d- / (r - r-) (GLa B1) */
-    const double dp = a * (2.0 * rp - a * lam) / (rp - rm), dm = -a * (2.0 * rm - a * lam) / (rp - rm);
+    const double dp = a * (2.0 * rp - a * lam) / (rp - rm);
+    const double dm = -a * (2.0 * rm - a * lam) / (rp - rm);
     if (o->roots.cls == UMB_KX_COMPLEX2)
         return dp * pi_complex(o, w, sn, cn, dn, rp) + dm * pi_complex(o, w, sn, cn, dn, rm);
     if (o->inner)
@@ -840,12 +845,14 @@ static double radial_phi(const umb_kx_orbit *o, double w)
 
 /*
  * The radial rate of t (E = 1) regrouped as GLa B2:
- *     (r^2 + a^2)(r^2 + a^2 - a lambda)/Delta + a lambda - a^2 = r^2 + 2 r + 4 + sum_s c_s/(r - r_s),
+ *     (r^2 + a^2)(r^2 + a^2 - a lambda)/Delta + a lambda - a^2
+ *         = r^2 + 2 r + 4 + sum_s c_s/(r - r_s),
  *     c_+- = +-2 r_+- (2 r_+- - a lambda)/(r+ - r-),
  * and the angular rest a^2 cos^2 theta. The r^2 term is reduced with a real root r_j (r3 for
- * FALL/TURN): since the roots sum to zero, d/dsigma [r'/(r - r_j)] = R'/(2 (r - r_j)) - R/(r - r_j)^2
- * = r^2 - r_j^2 - Q_j(r_j) / (2 (r - r_j)), Q_j = R / (r - r_j) (the same reduction as GLa B49's H
- * term), so int r^2 = [r'/(r - r_j)] + r_j^2 sigma + Q_j(r_j)/2 int 1/(r - r_j). On FALL/TURN,
+ * FALL/TURN): since the roots sum to zero,
+ *     d/dsigma [r'/(r - r_j)] = R'/(2 (r - r_j)) - R/(r - r_j)^2
+ *                             = r^2 - r_j^2 - Q_j(r_j) / (2 (r - r_j)),  Q_j = R / (r - r_j)
+ * (the same reduction as GLa B49's H term), so int r^2 = [r'/(r - r_j)] + r_j^2 sigma + Q_j(r_j)/2 int 1/(r - r_j). On FALL/TURN,
  * with S = sn^2 and c' = r41/r31, r - r3 = r43/(1 - c' S), so
  *     int dw/(r - r3) = (w - c' int sn^2 dw)/r43,  int sn^2 dw = sn^3 R_D(cn^2, dn^2, 1)/3
  *                                                      (DLMF 19.25.9 with 19.25.5),
@@ -865,7 +872,8 @@ static double radial_time_real(const umb_kx_orbit *o, double w, double sn, doubl
     const double hd = o->dirw * o->c_r * 2.0 * r41 * sn * cn * dn / (r31 * cn * cn - r43 * s2);
     const double pe = w - (s3 != 0.0 ? cp * s3 * umb_carlson_rd(cn * cn, dn * dn, 1.0) / 3.0 : 0.0);
     const double ppi =
-        w + (s3 != 0.0 ? cp * s3 * umb_carlson_rj(cn * cn, dn * dn, 1.0, 1.0 - cp * s2) / 3.0 : 0.0);
+        w +
+        (s3 != 0.0 ? cp * s3 * umb_carlson_rj(cn * cn, dn * dn, 1.0, 1.0 - cp * s2) / 3.0 : 0.0);
     double sum = -0.5 * r31 * r32 * pe + 2.0 * r43 * ppi;
     if (o->a != 0.0) {
         const double a = o->a, lam = o->lambda, rp = o->rp, rm = o->rm;
@@ -880,7 +888,8 @@ static double radial_time_real(const umb_kx_orbit *o, double w, double sn, doubl
 }
 
 /*
- * COMPLEX2 (GLa B78-B82 in another arrangement): the r^2 term reduced with r1, 1/(r - r1) = (A + B)/(B r21) - 2A/(B r21 (1 + cn)), and
+ * COMPLEX2 (GLa B78-B82 in another arrangement): the r^2 term reduced with r1,
+ * 1/(r - r1) = (A + B)/(B r21) - 2A/(B r21 (1 + cn)), and
  * int dw/(1 + cn) = w - E(w) + sn dn/(1 + cn) (Byrd and Friedman 341.53's elementary case,
  * checked by differentiation); r = beta/delta + 2 A B r21/(delta D), D = (B - A) + (B + A) cn,
  * with int dw/D by cn_pole_integral at nu0 = (B + A)/(B - A). The pole of 1/D is infinity
@@ -926,7 +935,8 @@ static double radial_time_inner(const umb_kx_orbit *o, double w, double sn, doub
     const double c = r32 / r31, omc = (r21 + r32 * cn * cn) / r31; /* 1 - c sn^2 */
     const double hd = o->dirw * o->c_r * 2.0 * c * sn * cn * dn / omc;
     /* Q1(r1)/2 = -r21 r31 r41 / 2 */
-    double sum = -0.5 * r31 * r41 * (w - c * int_sn2(o, sn, cn, dn)) + 2.0 * r21 * pi_any(o, c, w, sn, cn, dn);
+    double sum = -0.5 * r31 * r41 * (w - c * int_sn2(o, sn, cn, dn)) +
+                 2.0 * r21 * pi_any(o, c, sn, cn, dn);
     if (o->a != 0.0) {
         const double a = o->a, lam = o->lambda, rp = o->rp, rm = o->rm;
         const double cpl = 2.0 * rp * (2.0 * rp - a * lam) / (rp - rm);
@@ -1018,7 +1028,7 @@ static void time_setup(umb_kx_orbit *o)
 
 double umb_kx_time(const umb_kx_orbit *o, double sigma)
 {
-    if (!(o->want & UMB_KX_TIME))
+    if (!(o->want & UMB_KX_TIME) || o->eta < 0.0)
         return NAN;
     double sn, cn, dn;
     const double w = o->w_start + o->dirw * o->c_r * sigma;

@@ -98,10 +98,11 @@ typedef struct {
 /* Sets up the orbit of a backward ray made by umb_kerr_ray_distant or umb_kerr_ray_zamo, with
  * the constants for phi (want & UMB_KX_PHI) and t (want & UMB_KX_TIME) if asked for: without
  * them, the phi and t outputs below are NaN (r, Mino times, counts and theta need neither;
- * the time's constants cost about 0.4 us a ray). Returns 0, or -1 where the closed form does not cover the ray: E <= 0 (photons of negative
- * energy, seen from inside the ergoregion), |a| > 1 - 1.25e-9 (r+ - r- < 1e-4), an escaping
- * ray with eta < 0 or of the MIXED class, an eta = 0 ray off the equatorial plane, an exact
- * double root of R, non-finite data. A caller then traces it numerically. */
+ * the time's constants cost about 0.4 us a ray). Returns 0, or -1 where the closed form does
+ * not cover the ray: E <= 0 (photons of negative energy, seen from inside the ergoregion),
+ * |a| > 1 - 1.25e-9 (r+ - r- < 1e-4), an escaping ray with eta < 0 or of the MIXED class, an
+ * eta = 0 ray off the equatorial plane, an exact double root of R, non-finite data. A caller
+ * then traces it numerically. */
 enum { UMB_KX_PHI = 1, UMB_KX_TIME = 2 };
 int umb_kx_orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray, unsigned want);
 
@@ -126,7 +127,7 @@ int umb_kx_crossing(const umb_kx_orbit *o, int n, double *sigma, double *r, doub
 int umb_kx_crossing_count(const umb_kx_orbit *o);
 
 /* Azimuth at backward Mino time sigma in [0, sigma_end] (radial plus angular parts, GLa B1
- * and eq. 30). Not for COMPLEX4 orbits (they neither cross nor escape). */
+ * and eq. 30). NaN for eta < 0 (captured vortical rays, which neither cross nor escape). */
 double umb_kx_phi(const umb_kx_orbit *o, double sigma);
 
 /* An escaping ray's asymptotic direction: Boyer-Lindquist theta and phi at infinity (as
@@ -134,7 +135,7 @@ double umb_kx_phi(const umb_kx_orbit *o, double sigma);
 int umb_kx_escape_direction(const umb_kx_orbit *o, double *theta, double *phi);
 
 /* Emission time (t_emit's sign: minus the time before reception) at backward Mino time sigma
- * in (0, sigma_end) (GLa B2 and eq. 31, regrouped, see kerr_exact.c). Not for COMPLEX4. */
+ * in (0, sigma_end) (GLa B2 and eq. 31, regrouped, see kerr_exact.c). NaN for eta < 0. */
 double umb_kx_time(const umb_kx_orbit *o, double sigma);
 
 #endif
