@@ -852,8 +852,9 @@ static double radial_phi(const umb_kx_orbit *o, double w)
  * FALL/TURN): since the roots sum to zero,
  *     d/dsigma [r'/(r - r_j)] = R'/(2 (r - r_j)) - R/(r - r_j)^2
  *                             = r^2 - r_j^2 - Q_j(r_j) / (2 (r - r_j)),  Q_j = R / (r - r_j)
- * (the same reduction as GLa B49's H term), so int r^2 = [r'/(r - r_j)] + r_j^2 sigma + Q_j(r_j)/2 int 1/(r - r_j). On FALL/TURN,
- * with S = sn^2 and c' = r41/r31, r - r3 = r43/(1 - c' S), so
+ * (the same reduction as GLa B49's H term), so
+ *     int r^2 = [r'/(r - r_j)] + r_j^2 sigma + Q_j(r_j)/2 int 1/(r - r_j).
+ * On FALL/TURN, with S = sn^2 and c' = r41/r31, r - r3 = r43/(1 - c' S), so
  *     int dw/(r - r3) = (w - c' int sn^2 dw)/r43,  int sn^2 dw = sn^3 R_D(cn^2, dn^2, 1)/3
  *                                                      (DLMF 19.25.9 with 19.25.5),
  *     int r dw = r3 w + r43 Pi(c'; am w),  Pi = w + c' sn^3 R_J(cn^2, dn^2, 1, 1 - c' sn^2)/3.
