@@ -124,10 +124,8 @@ double umb_carlson_rc(double x, double y)
         scale *= 0.25;
     }
     const double s = (y - a0) * scale / a;
-    const double poly =
-        1.0 + s * s * (3.0 / 10.0 +
-                       s * (1.0 / 7.0 +
-                            s * (3.0 / 8.0 + s * (9.0 / 22.0 + s * (159.0 / 208.0 + s * 9.0 / 8.0)))));
+    const double tail = 3.0 / 8.0 + s * (9.0 / 22.0 + s * (159.0 / 208.0 + s * 9.0 / 8.0));
+    const double poly = 1.0 + s * s * (3.0 / 10.0 + s * (1.0 / 7.0 + s * tail));
     return poly / sqrt(a);
 }
 
