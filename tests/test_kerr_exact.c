@@ -253,6 +253,7 @@ static void compare_ray(const umb_kerr_ray *ray, worst_t *w)
         umb_kerr_detail dd;
         umb_kerr_trace(ray, &od, &rd, &dd);
         CHECK(rd.hit == UMB_HIT_DISK && rd.order == k);
+        CHECK(umb_kx_outgoing(&o, s) == rd.outgoing_at_hit);
         if (rd.hit != UMB_HIT_DISK || rd.order != k)
             continue;
         const double sn = dd.mino * ray->e;
@@ -494,6 +495,7 @@ static void test_schwarzschild_limit(void)
             if (res.hit != UMB_HIT_DISK)
                 continue;
             CHECK_NEAR(r, res.r_hit, 1e-12 * r);
+            CHECK(umb_kx_outgoing(&o, s) == res.outgoing_at_hit);
             CHECK_NEAR(t, res.t_emit, 1e-10 * (1.0 + fabs(t)));
             const double dphi = remainder(phi - res.hit_azimuth, 2.0 * UMB_PI);
             CHECK(fabs(dphi) < 1e-11);

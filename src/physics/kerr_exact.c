@@ -268,6 +268,18 @@ double umb_kx_mino_at_radius(const umb_kx_orbit *o, double r, int leg)
     return s >= 0.0 && s <= o->sigma_end * (1.0 + 1e-15) ? s : -1.0;
 }
 
+int umb_kx_outgoing(const umb_kx_orbit *o, double sigma)
+{
+    const double w = o->w_start + o->dirw * o->c_r * sigma;
+    if (o->roots.cls == UMB_KX_COMPLEX2 || o->roots.cls == UMB_KX_COMPLEX4)
+        return o->dirw > 0.0; /* r increases with w */
+    if (o->inner) {           /* r increases with w up to the turning point at K */
+        const double rising = w <= o->kk ? 1.0 : -1.0;
+        return o->dirw * rising > 0.0;
+    }
+    return w < 0.0; /* r is even in w, least at w = 0; dirw = -1 */
+}
+
 double umb_kx_radius(const umb_kx_orbit *o, double sigma)
 {
     double sn, cn, dn;

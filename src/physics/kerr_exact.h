@@ -110,6 +110,10 @@ int umb_kx_orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray, unsigned want);
  * B109). */
 double umb_kx_radius(const umb_kx_orbit *o, double sigma);
 
+/* 1 if the backward ray moves outward (dr/dsigma > 0) at Mino time sigma, as
+ * umb_trace_result.outgoing_at_hit; 0 if inward. */
+int umb_kx_outgoing(const umb_kx_orbit *o, double sigma);
+
 /* The radial Mino-time integral: backward Mino time from the camera to radius r on the leg
  * before the turning point (leg 0) or after it (leg 1, TURN orbits only), GLa B40, B71, B101
  * (I_r). Returns -1 where the ray does not reach r on that leg. */
