@@ -108,6 +108,44 @@ static void test_roots(void)
             }
         }
     }
+    /* the nearly double pair near the critical curve, eta = eta_c (1 +- delta): each root's
+     * forward error |R(r)| / (|R'(r)| |r|), with R evaluated in long double (64-bit mantissa,
+     * an independent evaluation whose own noise, ~1e-17 absolute over |R'| ~ 1e-5 at
+     * delta = 1e-12, is ~1e-13), must stay below 1e-12 down to delta = 1e-12 (the Ferrari
+     * split alone is off there by up to 7e-10 of r, 1e-4 of r4 - r3) */
+    double worst_pair = 0.0;
+    for (int s = 1; s < 5; s++) {
+        const double a = SPINS[s];
+        double rlo, rhi;
+        umb_kerr_photon_orbits(a, &rlo, &rhi);
+        for (int j = 1; j < 4; j++) {
+            double lam, eta;
+            umb_kerr_critical(a, rlo + (rhi - rlo) * j / 4.0, &lam, &eta);
+            for (double d = 1e-8; d >= 1e-12; d *= 1e-2) {
+                for (int sg = -1; sg <= 1; sg += 2) {
+                    const double e = eta * (1.0 + sg * d);
+                    umb_kx_roots q;
+                    umb_kx_radial_roots(a, lam, e, &q);
+                    const long double A = (long double)a * a - e - (long double)lam * lam;
+                    const long double B = 2.0L * (e + ((long double)lam - a) * ((long double)lam - a));
+                    const long double C = -(long double)a * a * e;
+                    long double complex z[2];
+                    if (q.cls == UMB_KX_COMPLEX2)
+                        z[0] = q.r3 + I * (long double)q.r4, z[1] = q.r3 - I * (long double)q.r4;
+                    else
+                        z[0] = q.r3, z[1] = q.r4;
+                    for (int k = 0; k < 2; k++) {
+                        const long double complex r = z[k];
+                        const long double complex R = ((r * r + A) * r + B) * r + C;
+                        const long double complex D = (4.0L * r * r + 2.0L * A) * r + B;
+                        const double fe = (double)(cabsl(R) / (cabsl(D) * cabsl(r)));
+                        worst_pair = fmax(worst_pair, fe);
+                        CHECK(fe < 1e-12);
+                    }
+                }
+            }
+        }
+    }
     /* a -> 0: Schwarzschild's r (r^3 - b^2 r + 2 b^2) with b^2 = eta + lambda^2 */
     {
         const double lam = 3.0, eta = 40.0, b2 = eta + lam * lam;
@@ -141,8 +179,9 @@ static void test_roots(void)
     }
     CHECK(n_four > 200);
     CHECK(worst < 1e-14);
-    printf("roots: worst relative residual %.2g (%d turning, %d complex pairs, %d all complex)\n",
-           worst, n_turn, n_complex, n_four);
+    printf("roots: worst relative residual %.2g (%d turning, %d complex pairs, %d all complex); "
+           "nearly double pairs: worst forward error %.2g\n",
+           worst, n_turn, n_complex, n_four, worst_pair);
 }
 
 static void test_angular_roots(void)

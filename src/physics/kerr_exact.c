@@ -39,6 +39,7 @@
  */
 #include "physics/kerr_exact.h"
 
+#include <complex.h>
 #include <math.h>
 #include <stddef.h>
 
@@ -78,6 +79,105 @@ static double cubic_largest(double c2, double c1, double c0)
     return y;
 }
 
+/* Double-double arithmetic (Dekker 1971; hi + lo with |lo| <= ulp(hi)/2): only for the value
+ * of R near a nearly double root, where R's terms cancel by many digits. */
+typedef struct {
+    double hi, lo;
+} dd;
+
+static dd dd_two_sum(double a, double b)
+{
+    const double s = a + b, bb = s - a;
+    return (dd){s, (a - (s - bb)) + (b - bb)};
+}
+
+static dd dd_add(dd x, dd y)
+{
+    const dd s = dd_two_sum(x.hi, y.hi);
+    return dd_two_sum(s.hi, s.lo + x.lo + y.lo);
+}
+
+static dd dd_mul(dd x, dd y)
+{
+    const double p = x.hi * y.hi, e = fma(x.hi, y.hi, -p);
+    return dd_two_sum(p, e + x.hi * y.lo + x.lo * y.hi);
+}
+
+static dd dd_d(double x)
+{
+    return (dd){x, 0.0};
+}
+
+/*
+ * The nearly double pair r3 ~ r4 (rays near the critical curve) to full precision. Their
+ * split from the Ferrari formula is the square root of a difference of O(1) terms, so it
+ * carries an absolute error ~sqrt(eps) (1e-3 relative at 1e-10 of the critical curve), not
+ * an inherent one: R's coefficients are exact functions of (a, lambda, eta). So: the critical
+ * point r_m of R between the pair (Newton on R', a simple root), then R(r_m + x) =
+ * R_m + R1 x + kappa x^2 + 4 r_m x^3 + x^4 with R_m = R(r_m), R1 = R'(r_m) in double-double
+ * (from A, B, C in double-double), kappa = 6 r_m^2 + A, and its two small roots by Newton
+ * (complex ones for a complex pair) from +-sqrt(-R_m / kappa). Returns 0 if the pair is real
+ * (r3 < r4 in *x3, *x4), 1 if complex (re, im in *x3, *x4).
+ */
+static int polish_pair(double a, double lambda, double eta, double z, double *x3, double *x4)
+{
+    /* A = a^2 - eta - lambda^2, B = 2 (eta + (lambda - a)^2), C = -a^2 eta, in double-double */
+    const dd a2 = dd_mul(dd_d(a), dd_d(a)), l2 = dd_mul(dd_d(lambda), dd_d(lambda));
+    const dd A = dd_add(dd_add(a2, dd_d(-eta)), (dd){-l2.hi, -l2.lo});
+    const dd lma = dd_two_sum(lambda, -a);
+    const dd lma2 = dd_mul(lma, lma);
+    const dd B = dd_mul(dd_d(2.0), dd_add(dd_d(eta), lma2));
+    const dd C = dd_mul((dd){-a2.hi, -a2.lo}, dd_d(eta));
+    double rm = z;
+    for (int it = 0; it < 4; it++) { /* R'(r) = 4 r^3 + 2 A r + B = 0, R'' = 12 r^2 + 2 A */
+        const double d1 = (4.0 * rm * rm + 2.0 * A.hi) * rm + B.hi;
+        const double d2 = 12.0 * rm * rm + 2.0 * A.hi;
+        if (!(d2 != 0.0))
+            break;
+        rm -= d1 / d2;
+    }
+    const dd r = dd_d(rm), r2 = dd_mul(r, r);
+    /* R(r) = ((r^2 + A) r + B) r + C, R'(r) = (4 r^2 + 2 A) r + B */
+    const dd rv = dd_add(dd_mul(dd_add(dd_mul(dd_add(r2, A), r), B), r), C);
+    const dd r1v = dd_add(dd_mul(dd_add(dd_mul(dd_d(4.0), r2), dd_mul(dd_d(2.0), A)), r), B);
+    const double R0 = rv.hi + rv.lo, R1 = r1v.hi + r1v.lo;
+    const double kap = 6.0 * rm * rm + A.hi, c3 = 4.0 * rm;
+    if (!(kap > 0.0))
+        return -1;
+    if (R0 < 0.0) {
+        double xs[2];
+        for (int k = 0; k < 2; k++) {
+            double x = (k == 0 ? -1.0 : 1.0) * sqrt(-R0 / kap);
+            for (int it = 0; it < 6; it++) {
+                const double p = R0 + x * (R1 + x * (kap + x * (c3 + x)));
+                const double dp = R1 + x * (2.0 * kap + x * (3.0 * c3 + 4.0 * x));
+                if (!(dp != 0.0))
+                    break;
+                const double dx = p / dp;
+                x -= dx;
+                if (fabs(dx) <= 1e-17 * fabs(x))
+                    break;
+            }
+            xs[k] = x;
+        }
+        *x3 = rm + xs[0], *x4 = rm + xs[1];
+        return 0;
+    }
+    double complex x = I * sqrt(R0 / kap);
+    for (int it = 0; it < 8; it++) {
+        const double complex p = R0 + x * (R1 + x * (kap + x * (c3 + x)));
+        const double complex dp = R1 + x * (2.0 * kap + x * (3.0 * c3 + 4.0 * x));
+        if (!(cabs(dp) != 0.0))
+            break;
+        const double complex dx = p / dp;
+        x -= dx;
+        if (cabs(dx) <= 1e-17 * cabs(x))
+            break;
+    }
+    *x3 = rm + creal(x), *x4 = fabs(cimag(x));
+    return 1;
+}
+
 int umb_kx_radial_roots(double a, double lambda, double eta, umb_kx_roots *ro)
 {
     const double A = a * a - eta - lambda * lambda;
@@ -101,8 +201,27 @@ int umb_kx_radial_roots(double a, double lambda, double eta, umb_kx_roots *ro)
         alpha = half - q4;
         beta = C / alpha;
     }
-    const double da = y - alpha, db = y - beta; /* z^2 - alpha, z^2 - beta */
+    double da = y - alpha, db = y - beta; /* z^2 - alpha, z^2 - beta */
     const double rp = umb_kerr_horizon(a);
+    if (da >= 0.0 && fabs(db) < 1e-3 * y) {
+        /* r3, r4 (or the complex pair) within ~0.06 z of each other: polished */
+        double x3, x4;
+        const int cplx = polish_pair(a, lambda, eta, z, &x3, &x4);
+        if (cplx == 0 && x3 < x4) {
+            ro->r1 = -z - sqrt(da);
+            ro->r2 = alpha / ro->r1;
+            ro->r3 = x3, ro->r4 = x4;
+            ro->cls = ro->r4 >= rp ? UMB_KX_TURN : UMB_KX_FALL;
+            return 0;
+        }
+        if (cplx == 1 && x4 > 0.0) {
+            ro->r1 = -z - sqrt(da);
+            ro->r2 = alpha / ro->r1;
+            ro->r3 = x3, ro->r4 = x4;
+            ro->cls = UMB_KX_COMPLEX2;
+            return 0;
+        }
+    }
     if (da >= 0.0) {
         ro->r1 = -z - sqrt(da);
         ro->r2 = alpha / ro->r1;
