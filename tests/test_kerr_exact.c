@@ -491,6 +491,64 @@ static void test_coverage(void)
            w.rays, w.crossings, w.r, w.phi, w.t);
 }
 
+/* umb_kx_trace against umb_kerr_trace (1e-13, need_escape, need_time) on whole rays with a
+ * disk from the ISCO-like r_in = 2.5 M (1.5 M for a > 0.9) to 20 M: the same end, order,
+ * r_hit, outgoing flag, azimuth, time, rmin, escape direction and Mino time. */
+static void test_trace(void)
+{
+    int n = 0, hits = 0, esc = 0, cap = 0;
+    double worst = 0.0;
+    for (int i = 0; i < 600; i++) {
+        const double a = SPINS[i % 5];
+        umb_kerr_ray ray;
+        if (i % 4 == 3) {
+            double v[3] = {2.0 * urand() - 1.0, 2.0 * urand() - 1.0, 2.0 * urand() - 1.0};
+            const double nn = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+            for (int k = 0; k < 3; k++)
+                v[k] /= nn;
+            if (umb_kerr_ray_zamo(a, 4.0 + 40.0 * urand(), UMB_PI * urand(), v, &ray) != 0)
+                continue;
+        } else {
+            umb_kerr_ray_distant(a, UMB_PI * urand(), 20.0 * urand() - 10.0, 20.0 * urand() - 10.0,
+                                 &ray);
+        }
+        umb_trace_opts o = tight(1, a > 0.9 ? 1.5 : 2.5, 20.0);
+        umb_trace_result x, t;
+        umb_kerr_detail dx, dt;
+        if (umb_kx_trace(&ray, &o, &x, &dx) != 0)
+            continue;
+        umb_kerr_trace(&ray, &o, &t, &dt);
+        n++;
+        CHECK(x.hit == t.hit && x.order == t.order);
+        if (x.hit != t.hit || x.order != t.order)
+            continue;
+        double d = fabs(x.rmin - t.rmin) / t.rmin;
+        if (x.hit == UMB_HIT_DISK) {
+            hits++;
+            CHECK(x.outgoing_at_hit == t.outgoing_at_hit && x.time_valid && t.time_valid);
+            d = fmax(d, fabs(x.r_hit - t.r_hit) / t.r_hit);
+            d = fmax(d, fabs(remainder(x.hit_azimuth - t.hit_azimuth, 2.0 * UMB_PI)));
+            d = fmax(d, fabs(x.t_emit - t.t_emit) / (1.0 + fabs(t.t_emit)));
+            d = fmax(d, fabs(x.phi_end - t.phi_end) / t.phi_end);
+            CHECK(x.hit_azimuth > -UMB_PI - 1e-15 && x.hit_azimuth <= UMB_PI + 1e-15);
+        } else if (x.hit == UMB_HIT_SKY) {
+            esc++;
+            CHECK(x.dir_valid && t.dir_valid);
+            for (int k = 0; k < 3; k++)
+                d = fmax(d, 0.1 * fabs(x.dir[k] - t.dir[k])); /* the 1e-8 of the escape test */
+            d = fmax(d, fabs(x.phi_end - t.phi_end) / t.phi_end);
+        } else {
+            cap++;
+        }
+        CHECK(d < 1e-9);
+        worst = fmax(worst, d);
+    }
+    CHECK(hits > 100 && esc > 100 && cap > 20);
+    printf("umb_kx_trace against umb_kerr_trace: %d rays (%d disk hits, %d escapes, %d captures), "
+           "worst difference %.2g\n",
+           n, hits, esc, cap, worst);
+}
+
 /* ---------------------------------------------------------------------------------------- */
 /* a -> 0                                                                                    */
 
@@ -625,6 +683,7 @@ int main(void)
     test_angular_roots();
     test_against_tracer();
     test_coverage();
+    test_trace();
     test_schwarzschild_limit();
     report_cost();
     CHECK_DONE();

@@ -1170,3 +1170,74 @@ double umb_kx_time(const umb_kx_orbit *o, double sigma)
         angular_cumulative(o, o->v_start + o->c_th * sigma, &gphi, &gt);
     return -(radial_time(o, w, sn, cn, dn) + o->t_lin * sigma - o->t_start + (gt - o->gt_start));
 }
+
+/* ---------------------------------------------------------------------------------------- */
+/* The trace                                                                                 */
+
+int umb_kx_trace(const umb_kerr_ray *ray, const umb_trace_opts *opts, umb_trace_result *res,
+                 umb_kerr_detail *det)
+{
+    umb_kx_orbit o;
+    if (umb_kx_orbit_init(&o, ray, UMB_KX_PHI | (opts->need_time ? UMB_KX_TIME : 0u)) != 0)
+        return -1;
+    umb_trace_result_reset(res, ray->u0);
+    umb_kerr_detail dd;
+    if (!det)
+        det = &dd;
+    det->n_cross = 0;
+    det->theta_inf = det->phi_inf = 0.0;
+    det->drift_r = det->drift_ang = 0.0;
+    const double r0 = res->rmin;
+    const int n = umb_kx_crossing_count(&o);
+    for (int k = 0; k < n; k++) {
+        double s, r;
+        if (!umb_kx_crossing(&o, k, &s, &r, NULL, NULL))
+            break;
+        res->steps++;
+        if (det->n_cross < UMB_KERR_CROSS_MAX)
+            det->r_cross[det->n_cross++] = r;
+        if (!(opts->disk && r >= opts->r_in && r <= opts->r_out))
+            continue;
+        double phi, t;
+        umb_kx_crossing(&o, k, &s, &r, &phi, opts->need_time ? &t : NULL);
+        res->hit = UMB_HIT_DISK;
+        res->order = k;
+        res->r_hit = r;
+        res->outgoing_at_hit = umb_kx_outgoing(&o, s);
+        res->hit_azimuth = remainder(phi, 2.0 * UMB_PI);
+        if (opts->need_time && isfinite(t)) {
+            res->t_emit = t;
+            res->time_valid = 1;
+        }
+        /* the periapsis r4 is behind the hit if the ray already moves out on an outer orbit
+         * that started inward; otherwise r is monotone between the camera and the hit */
+        double rmin = fmin(r0, r);
+        if (!o.inner && o.roots.cls == UMB_KX_TURN && res->outgoing_at_hit && o.w_start > 0.0)
+            rmin = fmin(rmin, o.roots.r4);
+        res->rmin = rmin;
+        res->phi_end = s / o.e;
+        det->mino = res->phi_end;
+        res->steps++;
+        return 0;
+    }
+    res->order = n;
+    res->phi_end = o.sigma_end / o.e;
+    det->mino = res->phi_end;
+    res->steps++;
+    if (o.escapes) {
+        double th, ph;
+        umb_kx_escape_direction(&o, &th, &ph);
+        res->hit = UMB_HIT_SKY;
+        res->dir[0] = sin(th) * cos(ph);
+        res->dir[1] = sin(th) * sin(ph);
+        res->dir[2] = cos(th);
+        res->dir_valid = 1;
+        res->rmin = o.rmin;
+        det->theta_inf = th;
+        det->phi_inf = remainder(ph, 2.0 * UMB_PI);
+    } else {
+        res->hit = UMB_HIT_HORIZON;
+        res->rmin = o.rp;
+    }
+    return 0;
+}

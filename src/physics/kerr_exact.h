@@ -142,4 +142,16 @@ int umb_kx_escape_direction(const umb_kx_orbit *o, double *theta, double *phi);
  * in (0, sigma_end) (GLa B2 and eq. 31, regrouped, see kerr_exact.c). NaN for eta < 0. */
 double umb_kx_time(const umb_kx_orbit *o, double sigma);
 
+/* The whole trace in closed form, with umb_kerr_trace's semantics (kerr.h) and result fields:
+ * a disk hit at the first equatorial crossing with r_in <= r <= r_out (order = crossings
+ * before it, r_hit, outgoing_at_hit, hit_azimuth in (-pi, pi], t_emit with need_time, rmin),
+ * else the escape (exact direction and final crossing count whether or not need_escape is set,
+ * dir_valid = 1) or the capture (rmin = r+); phi_end = the backward Mino time of the end in the
+ * tracer's units (per the camera-normalised E). steps counts the crossings evaluated plus one;
+ * drift is 0. det (may be NULL): the first crossings' radii, mino, theta_inf / phi_inf.
+ * Returns 0, or -1 (res, det untouched) where umb_kx_orbit_init does not cover the ray: the
+ * caller traces it numerically. */
+int umb_kx_trace(const umb_kerr_ray *ray, const umb_trace_opts *opts, umb_trace_result *res,
+                 umb_kerr_detail *det);
+
 #endif
