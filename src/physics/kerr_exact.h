@@ -67,7 +67,7 @@ typedef struct {
     umb_kx_roots roots;
     int inner;                     /* TURN orbit seen from a camera in r+ < r <= r3 (the region
                                       between the horizon and the photon shell's inner root) */
-    /* radial: phase w (Legendre argument of the Jacobi form), w = w_start - ws * sigma */
+    /* radial: phase w (argument of the Jacobi form), w = w_start + dirw c_r sigma */
     double m, m1, kk;              /* parameter k^2, 1 - k^2, K(k^2) */
     double c_r;                    /* |dw/dsigma| */
     double w_start, w_end;         /* at the camera and at the end (escape or horizon) */
@@ -122,8 +122,8 @@ double umb_kx_mino_at_radius(const umb_kx_orbit *o, double r, int leg);
 /* The n-th equatorial crossing (n = 0, 1, ...) after the start: Mino time, r, phi, t, and
  * whether it comes before the end. Returns 1 if it exists, 0 if the ray ends (or never
  * crosses) first. phi is the Boyer-Lindquist azimuth (camera at 0), not reduced mod 2 pi; t is
- * the emission time relative to reception (as umb_trace_result.t_emit: negative). phi and t
- * may be NULL. */
+ * the emission time as umb_trace_result.t_emit (relative to reception, or to a plane wavefront
+ * for a camera at infinity). phi and t may be NULL. A start in the plane is not a crossing. */
 int umb_kx_crossing(const umb_kx_orbit *o, int n, double *sigma, double *r, double *phi,
                     double *t);
 
