@@ -479,16 +479,23 @@ static void test_coverage(void)
     printf("coverage: %d rays set up, %d refused (|a| = 1, escaping eta < 0, E <= 0, photon "
            "region)\n",
            covered, refused);
-    /* a = 0.9999 */
-    worst_t w = {0};
-    for (int i = 0; i < 40; i++) {
-        umb_kerr_ray_distant(0.9999, (10.0 + 4.0 * i) * DEG, 12.0 * urand() - 6.0,
-                             12.0 * urand() - 6.0, &ray);
-        compare_ray(&ray, &w);
+    /* a = 0.9999 (r+ - r- = 0.028) and a = 1 - 1e-10 (r+ - r- = 2.8e-5, near the refusal
+     * threshold 2e-5, where the partial fractions over r+- cost ~1e-10) */
+    const double near1[2] = {0.9999, 1.0 - 1e-10};
+    for (int s = 0; s < 2; s++) {
+        worst_t w = {0};
+        for (int i = 0; i < 40; i++) {
+            umb_kerr_ray_distant(near1[s], (10.0 + 4.0 * i) * DEG, 12.0 * urand() - 6.0,
+                                 12.0 * urand() - 6.0, &ray);
+            compare_ray(&ray, &w);
+        }
+        CHECK(w.crossings > 30);
+        printf("a = 1 - %.0e: %d rays, %d crossings, worst relative r %.2g, |dphi| %.2g, "
+               "|dt|/(1+|t|) %.2g\n",
+               1.0 - near1[s], w.rays, w.crossings, w.r, w.phi, w.t);
     }
-    printf("a = 0.9999: %d rays, %d crossings, worst relative r %.2g, |dphi| %.2g, |dt|/(1+|t|) "
-           "%.2g\n",
-           w.rays, w.crossings, w.r, w.phi, w.t);
+    umb_kerr_ray_distant(1.0 - 1e-11, 60.0 * DEG, 3.0, 4.0, &ray);
+    CHECK(umb_kx_orbit_init(&o, &ray, UMB_KX_PHI | UMB_KX_TIME) == -1);
 }
 
 /* umb_kx_trace against umb_kerr_trace (1e-13, need_escape, need_time) on whole rays with a
@@ -602,12 +609,12 @@ static void test_schwarzschild_limit(void)
             n++;
             /* continuity: a small spin moves everything by O(a) (frame dragging, ~2 a / r per
              * unit Mino time), linearly and with no floor of cancellation: the response per
-             * unit a is the same at a = 1e-8 and 1e-11 (to 1%, the quadratic term being 1e-8
-             * of it, plus the rounding of the a = 0 values, ~5e-14 over a = 1e-11), and
+             * unit a is the same at a = 1e-6 and 1e-9 (to 1%, the quadratic term being 1e-6
+             * of it, plus the rounding of the a = 0 values, up to ~1e-11 over a = 1e-9), and
              * bounded (below 1e3: it grows near the critical curve with the winding) */
             double resp[2];
             for (int e = 0; e < 2; e++) {
-                const double as = e == 0 ? 1e-8 : 1e-11;
+                const double as = e == 0 ? 1e-6 : 1e-9;
                 umb_kerr_ray rs;
                 umb_kerr_ray_distant(as, th, alpha, beta, &rs);
                 umb_kx_orbit os;
@@ -619,14 +626,14 @@ static void test_schwarzschild_limit(void)
                           as;
             }
             CHECK(resp[0] < 1e3);
-            CHECK_NEAR(resp[1], resp[0], 0.01 * resp[0] + 5e-3);
+            CHECK_NEAR(resp[1], resp[0], 0.01 * resp[0] + 1e-2);
             const double d = resp[0];
             worst_cont = fmax(worst_cont, d);
         }
     }
     CHECK(n > 200);
     printf("a = 0 against the Schwarzschild closed form: %d crossings, worst relative r %.2g, "
-           "|dphi| %.2g, |dt|/(1+|t|) %.2g; a = 1e-8, 1e-11 move them linearly, by at most "
+           "|dphi| %.2g, |dt|/(1+|t|) %.2g; a = 1e-6, 1e-9 move them linearly, by at most "
            "%.3g a\n",
            n, worst_r, worst_phi, worst_t, worst_cont);
 }

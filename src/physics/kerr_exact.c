@@ -452,10 +452,11 @@ static void angular_cumulative(const umb_kx_orbit *o, double v, double *gphi, do
 
 static void time_setup(umb_kx_orbit *o);
 
-/* r+ - r- below this (|a| > 1 - 1.25e-9) and the partial fractions over r+ and r- of the phi
- * and t rates, of size 1/(r+ - r-), would cancel to worse than 1e-12: not covered (the
- * extremal hole has a double pole there). */
-#define MIN_HORIZON_SPLIT 1e-4
+/* r+ - r- below this (|a| > 1 - 5e-11) and the partial fractions over r+ and r- of the phi
+ * and t rates, each of size 1/(r+ - r-), cancel to worse than ~1e-10 (measured against the
+ * tracer: 1e-10 in phi at r+ - r- = 2.8e-5, 1.5e-9 at 2.8e-6): not covered (the extremal hole
+ * has a double pole there instead). */
+#define MIN_HORIZON_SPLIT 2e-5
 
 static int orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray);
 static double radial_phi_at(const umb_kx_orbit *o, double w);

@@ -100,7 +100,7 @@ typedef struct {
  * them, the phi and t outputs below are NaN (r, Mino times, counts and theta need neither;
  * the time's constants cost about 0.4 us a ray). Returns 0, or -1 where the closed form does
  * not cover the ray: E <= 0 (photons of negative energy, seen from inside the ergoregion),
- * |a| > 1 - 1.25e-9 (r+ - r- < 1e-4), an escaping ray with eta < 0 or of the MIXED class, an
+ * |a| > 1 - 5e-11 (r+ - r- < 2e-5), an escaping ray with eta < 0 or of the MIXED class, an
  * eta = 0 ray off the equatorial plane, an exact double root of R, non-finite data. A caller
  * then traces it numerically. */
 enum { UMB_KX_PHI = 1, UMB_KX_TIME = 2 };
