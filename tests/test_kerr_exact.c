@@ -551,6 +551,19 @@ static void test_trace(void)
         worst = fmax(worst, d);
     }
     CHECK(hits > 100 && esc > 100 && cap > 20);
+    /* max_steps caps the crossing evaluations: a ray winding 5 times near the critical curve */
+    {
+        double rlo, rhi, al, be;
+        umb_kerr_photon_orbits(0.9, &rlo, &rhi);
+        umb_kerr_critical_screen(0.9, 60.0 * DEG, 0.5 * (rlo + rhi), &al, &be);
+        umb_kerr_ray ray;
+        umb_kerr_ray_distant(0.9, 60.0 * DEG, al * (1.0 + 1e-6), be * (1.0 + 1e-6), &ray);
+        umb_trace_opts o = tight(0, 0.0, 0.0);
+        umb_trace_result x;
+        CHECK(umb_kx_trace(&ray, &o, &x, NULL) == 0 && x.hit == UMB_HIT_SKY && x.order >= 4);
+        o.max_steps = 3;
+        CHECK(umb_kx_trace(&ray, &o, &x, NULL) == 0 && x.hit == UMB_HIT_UNRESOLVED);
+    }
     printf("umb_kx_trace against umb_kerr_trace: %d rays (%d disk hits, %d escapes, %d captures), "
            "worst difference %.2g\n",
            n, hits, esc, cap, worst);

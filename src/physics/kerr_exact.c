@@ -1192,6 +1192,10 @@ int umb_kx_trace(const umb_kerr_ray *ray, const umb_trace_opts *opts, umb_trace_
     const int n = umb_kx_crossing_count(&o);
     for (int k = 0; k < n; k++) {
         double s, r;
+        if (res->steps >= opts->max_steps) { /* as analytic.c: evaluations capped like steps */
+            res->hit = UMB_HIT_UNRESOLVED;
+            return 0;
+        }
         if (!umb_kx_crossing(&o, k, &s, &r, NULL, NULL))
             break;
         res->steps++;

@@ -147,7 +147,8 @@ double umb_kx_time(const umb_kx_orbit *o, double sigma);
  * before it, r_hit, outgoing_at_hit, hit_azimuth in (-pi, pi], t_emit with need_time, rmin),
  * else the escape (exact direction and final crossing count whether or not need_escape is set,
  * dir_valid = 1) or the capture (rmin = r+); phi_end = the backward Mino time of the end in the
- * tracer's units (per the camera-normalised E). steps counts the crossings evaluated plus one;
+ * tracer's units (per the camera-normalised E). steps counts the crossings evaluated plus one,
+ * capped by opts->max_steps like a step count (UMB_HIT_UNRESOLVED beyond, as analytic.h);
  * drift is 0. det (may be NULL): the first crossings' radii, mino, theta_inf / phi_inf.
  * Returns 0, or -1 (res, det untouched) where umb_kx_orbit_init does not cover the ray: the
  * caller traces it numerically. */
