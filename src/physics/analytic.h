@@ -28,7 +28,7 @@
 #ifndef UMBRA_ANALYTIC_H
 #define UMBRA_ANALYTIC_H
 
-#include "physics/elliptic.h" /* umb_carlson_rf, umb_jacobi (used here and by the tests) */
+#include "physics/elliptic.h" /* umb_carlson_rf, umb_jacobi, still visible to includers */
 #include "physics/geodesic.h"
 
 void umb_trace_analytic(const umb_ray *ray, const umb_trace_opts *opts, umb_trace_result *res);
