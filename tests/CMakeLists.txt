@@ -71,3 +71,5 @@ if(UMBRA_FUZZ_CC)
                          TIMEOUT ${_fuzz_timeout})
   endforeach()
 endif()
+
+set_tests_properties(test_elliptic test_kerr_exact PROPERTIES LABELS "kerr;unit")
