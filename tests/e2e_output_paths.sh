@@ -60,17 +60,16 @@ ln -s real "$T/linkdir"
   && pass "symlinked directory above the output works" || fail "symlinked directory: $(cat "$T/err")"
 
 # refused before rendering: a directory that takes no file, a path ending in '/', a missing one.
-# The scene is made slow (about 2 s); the refusal must come well before.
-slow=(--set image.width=320 --set image.height=180)
-t0=$(date +%s%N)
-refused "-o /proc/x.exr" "/proc/x.exr: cannot write: directory '/proc' does not accept new files" "$UMBRA_RENDER" "$S" "${slow[@]}" -o /proc/x.exr
+# The scene is made to take minutes; a refusal after rendering would meet the 60 s timeout
+# (rc 124), one before it comes at once, whatever the machine's speed.
+slow=(timeout 60 "$UMBRA_RENDER" "$S" --set image.width=1920 --set image.height=1080
+      --set image.samples=16)
+refused "-o /proc/x.exr" "/proc/x.exr: cannot write: directory '/proc' does not accept new files" "${slow[@]}" -o /proc/x.exr
 mkdir "$T/dir"
-refused "-o dir/x.exr/" "x.exr/: cannot write: the path ends in '/'" "$UMBRA_RENDER" "$S" "${slow[@]}" -o "$T/dir/x.exr/"
-refused "-o missing/x.exr" "directory '$T/missing'" "$UMBRA_RENDER" "$S" "${slow[@]}" -o "$T/missing/x.exr"
-refused "-o DIRECTORY" "it is a directory" "$UMBRA_RENDER" "$S" "${slow[@]}" -o "$T/dir"
-refused "--stats dir/x.json/" "the path ends in '/'" "$UMBRA_RENDER" "$S" "${slow[@]}" -o "$T/b.exr" --stats "$T/dir/x.json/"
-ms=$((($(date +%s%N) - t0) / 1000000))
-[ "$ms" -lt 1500 ] && pass "five refusals in $ms ms (a render takes about 2 s)" || fail "refusals took $ms ms"
+refused "-o dir/x.exr/" "x.exr/: cannot write: the path ends in '/'" "${slow[@]}" -o "$T/dir/x.exr/"
+refused "-o missing/x.exr" "directory '$T/missing'" "${slow[@]}" -o "$T/missing/x.exr"
+refused "-o DIRECTORY" "it is a directory" "${slow[@]}" -o "$T/dir"
+refused "--stats dir/x.json/" "the path ends in '/'" "${slow[@]}" -o "$T/b.exr" --stats "$T/dir/x.json/"
 [ -z "$(ls -A "$T/dir")" ] && [ ! -e "$T/b.exr" ] && pass "nothing written for the refusals" || fail "dir: $(ls -A "$T/dir")"
 
 # outputs that are each other or an input
