@@ -18,7 +18,7 @@ foreach(src ${UMBRA_E2E_TESTS})
   get_filename_component(name ${src} NAME_WE)
   add_test(NAME ${name} COMMAND bash ${src})
   set_tests_properties(${name} PROPERTIES LABELS e2e ENVIRONMENT
-    "UMBRA_RENDER=$<TARGET_FILE:umbra-render>;UMBRA_SOURCE_DIR=${CMAKE_SOURCE_DIR};UMBRA_EXRCHECK=$<TARGET_FILE:umbra-exrcheck>;UMBRA_TONEMAP=$<TARGET_FILE:umbra-tonemap>;UMBRA_PLATE=$<TARGET_FILE:umbra-plate>;UMBRA_TMP=${CMAKE_BINARY_DIR}/e2e-tmp")
+    "UMBRA_RENDER=$<TARGET_FILE:umbra-render>;UMBRA_SOURCE_DIR=${CMAKE_SOURCE_DIR};UMBRA_EXRCHECK=$<TARGET_FILE:umbra-exrcheck>;UMBRA_TONEMAP=$<TARGET_FILE:umbra-tonemap>;UMBRA_PLATE=$<TARGET_FILE:umbra-plate>;UMBRA_TMP=${CMAKE_BINARY_DIR}/e2e-tmp;UMBRA_SANITIZED=$<BOOL:${UMBRA_SANITIZE}>")
 endforeach()
 
 # A small reader used by the end-to-end scripts: prints channels, attributes and pixel values.

@@ -29,8 +29,9 @@ refused() {
   pass "$name: $msg"
 }
 
-# 64 GiB of address space, so that the check is the same on a machine with 240 GiB free
-AS_LIMIT=$((64 * 1024 * 1024))
+# 64 GiB of address space, so that the check is the same on a machine with 240 GiB free (under
+# sanitizers, which reserve terabytes, the same limit is given by UMBRA_MEMORY_LIMIT)
+if ((sanitized)); then export UMBRA_MEMORY_LIMIT=64G; else AS_LIMIT=$((64 * 1024 * 1024)); fi
 refused "65536 x 65536 image" "image.width x image.height = 65536 x 65536" "240 GiB" \
   "UMBRA_MEMORY_LIMIT" -- "$T/small.yaml" --set image.width=65536 --set image.height=65536 \
   --set image.samples=1

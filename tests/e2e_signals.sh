@@ -36,13 +36,13 @@ done
   || fail "world map: $(cat "$T/err")"
 for sig in INT TERM HUP; do
   n=$(kill -l "$sig")
-  UMBRA_TEST_SIGNAL=$n LD_PRELOAD="$UMBRA_SIGNAL_IN_WRITE" \
+  UMBRA_TEST_SIGNAL=$n LD_PRELOAD="$(preload "$UMBRA_SIGNAL_IN_WRITE")" \
     "$UMBRA_RENDER" "$S" -o "$T/w$sig.exr" --stats "$T/w$sig.json" --quiet 2> "$T/err"
   rc=$?
   [ "$rc" -eq $((128 + n)) ] && [ ! -e "$T/w$sig.exr" ] && [ ! -e "$T/w$sig.json" ] && no_temps \
     && pass "render, SIG$sig while writing: status $rc, nothing left" \
     || fail "render, SIG$sig while writing: status $rc, left: $(ls -A "$T" | grep "w$sig\|tmp")"
-  UMBRA_TEST_SIGNAL=$n LD_PRELOAD="$UMBRA_SIGNAL_IN_WRITE" \
+  UMBRA_TEST_SIGNAL=$n LD_PRELOAD="$(preload "$UMBRA_SIGNAL_IN_WRITE")" \
     "$UMBRA_PLATE" "$T/world.exr" --inclination 80 -o "$T/p$sig.exr" 2> "$T/err"
   rc=$?
   [ "$rc" -eq $((128 + n)) ] && [ ! -e "$T/p$sig.exr" ] && no_temps \
@@ -68,12 +68,12 @@ wait "$pid"
 rc=$?
 [ "$rc" -eq 0 ] && [ -f "$T/nohup.exr" ] && [ -f "$T/nohup.json" ] && no_temps \
   && pass "SIGHUP ignored by the parent: the render completes" || fail "nohup render: status $rc $(cat "$T/err")"
-(trap '' HUP; UMBRA_TEST_SIGNAL=1 LD_PRELOAD="$UMBRA_SIGNAL_IN_WRITE" \
+(trap '' HUP; UMBRA_TEST_SIGNAL=1 LD_PRELOAD="$(preload "$UMBRA_SIGNAL_IN_WRITE")" \
   exec "$UMBRA_RENDER" "$S" -o "$T/nohup2.exr" --quiet) 2> "$T/err"
 rc=$?
 [ "$rc" -eq 0 ] && "$UMBRA_EXRCHECK" "$T/nohup2.exr" > /dev/null && no_temps \
   && pass "ignored SIGHUP while writing: the EXR is complete" || fail "nohup write: status $rc $(cat "$T/err")"
-(trap '' HUP; UMBRA_TEST_SIGNAL=1 LD_PRELOAD="$UMBRA_SIGNAL_IN_WRITE" \
+(trap '' HUP; UMBRA_TEST_SIGNAL=1 LD_PRELOAD="$(preload "$UMBRA_SIGNAL_IN_WRITE")" \
   exec "$UMBRA_PLATE" "$T/world.exr" --inclination 80 -o "$T/nohup.p.exr") 2> "$T/err"
 rc=$?
 [ "$rc" -eq 0 ] && "$UMBRA_EXRCHECK" "$T/nohup.p.exr" > /dev/null && no_temps \

@@ -61,7 +61,8 @@ else
   echo "note: no small tmpfs (needs root and mount); a file-size limit stands in for it"
 fi
 limited() { (trap '' XFSZ; ulimit -f 256; exec "$@"); } # 256 KiB per file: EFBIG past it
-vlimit() { local kib="$1"; shift; (ulimit -v "$kib"; exec "$@"); }
+# ulimit -v KiB, except under sanitizers (their runtimes reserve terabytes of address space)
+vlimit() { local kib="$1"; shift; (((sanitized)) || ulimit -v "$kib"; exec "$@"); }
 
 start fifo "$TM" "$T/grey.exr" -o "$T/fifo.png"
 start symlink "$TM" "$T/grey.exr" -o "$T/link.png"
@@ -82,8 +83,10 @@ done
 # (ulimit -v 4 GiB bounds these runs whatever happens: the unfixed program took 9.6 GB)
 UMBRA_MEMORY_LIMIT=1G start memory_env vlimit 4194304 "$TM" "$T/huge.exr" -o "$T/huge.png"
 UMBRA_MEMORY_LIMIT=1G start memory_sheet vlimit 4194304 "$TM" "$T/huge.exr" -o "$T/huge.png" --contact-sheet
-env -u UMBRA_MEMORY_LIMIT bash -c 'ulimit -v 3145728; exec "$@"' - "$TM" "$T/huge.exr" -o "$T/huge.png" \
-  2> "$T/memory_rlimit.err"; echo $? > "$T/memory_rlimit.rc"
+if ((!sanitized)); then
+  env -u UMBRA_MEMORY_LIMIT bash -c 'ulimit -v 3145728; exec "$@"' - "$TM" "$T/huge.exr" \
+    -o "$T/huge.png" 2> "$T/memory_rlimit.err"; echo $? > "$T/memory_rlimit.rc"
+fi
 start hostile_channel "$TM" "$T/hostile.exr" -o "$T/hostile.png"
 wait
 if ((have_tmpfs)); then
@@ -111,7 +114,7 @@ refused config "config.png: cannot write: it is the input"
 cmp -s "$T/config.png" "$T/config_copy" && pass "the OCIO config is intact" || fail "config changed"
 refused memory_env "huge.exr: tone-mapping of its 16384x8192 image with 3 channels needs 3.4 GiB of memory, more than the 1.0 GiB available"
 refused memory_sheet "huge.exr: a contact sheet of its 16384x8192 image with 3 channels needs .* GiB of memory, more than the 1.0 GiB available"
-refused memory_rlimit "huge.exr: tone-mapping of its 16384x8192 image with 3 channels needs 3.4 GiB of memory, more than the .* available"
+((sanitized)) || refused memory_rlimit "huge.exr: tone-mapping of its 16384x8192 image with 3 channels needs 3.4 GiB of memory, more than the .* available"
 [ ! -e "$T/huge.png" ] && pass "no picture from the refused runs" || fail "huge.png written"
 refused hostile_channel 'lacks R, G or B (channels: \\x1b\]0;PWNED\\x07)'
 

@@ -4,6 +4,18 @@ set -u
 T="$UMBRA_TMP/$(basename "$0" .sh)"
 rm -rf "$T" && mkdir -p "$T"
 fails=0
+# 1 when the programs are built with sanitizers (cmake -DUMBRA_SANITIZE=ON): their runtimes
+# reserve terabytes of address space, so no ulimit -v, and must come first among the libraries
+sanitized=$([ "${UMBRA_SANITIZED:-0}" = 1 ] && echo 1 || echo 0)
+# preload LIB: the LD_PRELOAD value that loads LIB into umbra-render (the sanitizer runtime
+# first when there is one, as it requires)
+preload() {
+  if ((sanitized)); then
+    echo "$(ldd "$UMBRA_RENDER" | awk '/libasan/ {print $3}') $1"
+  else
+    echo "$1"
+  fi
+}
 pass() { echo "ok: $*"; }
 fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
 finish() {
