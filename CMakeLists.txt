@@ -50,13 +50,23 @@ add_library(umbra_io STATIC ${UMBRA_IO_SRC})
 target_include_directories(umbra_io PUBLIC src)
 target_link_libraries(umbra_io PUBLIC PkgConfig::EXR)
 
-# scene/: YAML -> validated scene struct.
+# aov/: the one table of data channels; includes nothing, so scene, render, the writer's caller
+# and the look stage (umbra_tonemap) all read it without depending on each other.
+add_library(umbra_aov STATIC src/aov/aov_table.c)
+target_include_directories(umbra_aov PUBLIC src)
+
+# scene/: YAML -> validated scene struct; knows the channel table, not the renderer.
 file(GLOB UMBRA_SCENE_SRC CONFIGURE_DEPENDS src/scene/*.c)
-# render/: camera, per-pixel loop, AOV table.
+add_library(umbra_scene STATIC ${UMBRA_SCENE_SRC})
+target_include_directories(umbra_scene PUBLIC src)
+target_link_libraries(umbra_scene PUBLIC umbra_aov umbra_physics umbra_io PkgConfig::YAML m)
+
+# render/: camera, per-pixel loop.
 file(GLOB UMBRA_RENDER_SRC CONFIGURE_DEPENDS src/render/*.c)
-add_library(umbra_core STATIC ${UMBRA_SCENE_SRC} ${UMBRA_RENDER_SRC})
+add_library(umbra_core STATIC ${UMBRA_RENDER_SRC})
 target_include_directories(umbra_core PUBLIC src ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(umbra_core PUBLIC umbra_physics umbra_io PkgConfig::YAML OpenMP::OpenMP_C m)
+target_link_libraries(umbra_core PUBLIC umbra_scene umbra_aov umbra_physics umbra_io
+                      PkgConfig::YAML OpenMP::OpenMP_C m)
 add_dependencies(umbra_core umbra_version_header)
 
 add_executable(umbra-render src/cli/umbra_render.c)

@@ -1,5 +1,5 @@
 /* test_scene.c - scene loading, --set overrides, validation messages and the YAML round trip. */
-#include "render/aov.h"
+#include "aov/aov_table.h"
 #include "scene/scene.h"
 
 #include <stdarg.h>

@@ -32,10 +32,10 @@
 #include <unistd.h>
 
 #include "check.h"
+#include "aov/aov_table.h"
 #include "io/exr.h"
 #include "physics/constants.h"
 #include "physics/geodesic.h"
-#include "render/aov.h"
 #include "render/camera.h"
 #include "render/footprint.h"
 #include "render/render.h"

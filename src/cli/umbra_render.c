@@ -16,10 +16,10 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "aov/aov_table.h"
 #include "io/exr.h"
 #include "io/outfile.h"
 #include "physics/colour.h"
-#include "render/aov.h"
 #include "render/render.h"
 #include "scene/scene.h"
 #include "umbra_version.h"
@@ -58,12 +58,11 @@ static void on_progress(void *ctx, int done, int total, double seconds)
     p->shown = 1;
 }
 
-/* Channels whose error is worth reporting: hit is the class count, impact comes from the camera
- * alone and is the same for both methods. */
+/* Channels whose error is worth reporting: the table's ERR column (hit is the class count,
+ * impact comes from the camera alone and is the same for both methods). */
 static int reported(const umb_image *img, int ch)
 {
-    return img->error.written[ch] && ch != UMB_CH_HIT && ch != UMB_CH_IMPACT_X &&
-           ch != UMB_CH_IMPACT_Y;
+    return img->error.written[ch] && umb_aov_table[ch].error_reported;
 }
 
 /* "vs analytic on 512 pixels: 0 hit mismatches; physics.rhit max 1.2e-09 median 3e-11, ..." */

@@ -39,13 +39,13 @@
 #include <sys/stat.h>
 #include <time.h>
 
+#include "aov/aov_table.h"
 #include "io/outfile.h"
 #include "physics/constants.h"
 #include "physics/disk.h"
 #include "physics/geodesic.h"
 #include "physics/kerr.h"
 #include "physics/kerr_disk.h"
-#include "render/aov.h"
 #include "render/camera.h"
 #include "render/render.h"
 #include "scene/scene.h"

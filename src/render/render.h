@@ -13,7 +13,7 @@
 
 #include <stddef.h>
 
-#include "render/aov.h"
+#include "aov/aov_table.h"
 #include "scene/scene.h"
 
 /* A render's own error estimate: a seeded sample of pixel-centre rays re-traced with a

@@ -12,10 +12,10 @@
 
 #include "scene/scene.h"
 
+#include "aov/aov_table.h"
 #include "io/escape.h"
 #include "physics/isco.h"
 #include "physics/kerr.h"
-#include "render/aov.h"
 #include "scene/yaml_tree.h"
 
 #include <errno.h>

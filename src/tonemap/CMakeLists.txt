@@ -12,7 +12,8 @@ pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 file(GLOB UMBRA_TONEMAP_SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
 add_library(umbra_tonemap STATIC ${UMBRA_TONEMAP_SRC} bridge.cpp)
 target_include_directories(umbra_tonemap PUBLIC ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(umbra_tonemap PUBLIC umbra_io m PRIVATE PkgConfig::OCIO PkgConfig::OIIO)
+target_link_libraries(umbra_tonemap PUBLIC umbra_io umbra_aov m
+                      PRIVATE PkgConfig::OCIO PkgConfig::OIIO)
 
 include(GNUInstallDirs)
 add_executable(umbra-tonemap ${PROJECT_SOURCE_DIR}/src/cli/umbra_tonemap.c)

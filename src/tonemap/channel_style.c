@@ -1,47 +1,45 @@
 /*
  * channel_style.c - the false-colour defaults of umbra's data channels (see channel_style.h).
- * Definitions of the channels: the EXR header's umbra:ch:<name> attributes and docs/aovs.md.
+ * The styles are the STYLE column of the channel table (src/aov/aov_table.h), expanded here in
+ * its order, so every channel has one; definitions: the header's umbra:ch:<name> attributes.
  */
 #include "tonemap/channel_style.h"
 
-#include <string.h>
+#include <stddef.h>
 
-/* physics.hit classes: 0 sky, 1 disk, 2 horizon, 3 unresolved. */
-#define HIT_SKY 0
-#define HIT_DISK 1
+#include "aov/aov_table.h"
 
+/* physics.hit classes: 0 sky, 1 disk, 2 horizon, 3 unresolved; ANY: every pixel has a value. */
+#define VALID_ANY -1
+#define VALID_SKY 0
+#define VALID_DISK 1
+
+#define STYLE_(cmap, rule, a, b, valid, zero_is_none) \
+    cmap, UMB_RANGE_##rule, a, b, VALID_##valid, zero_is_none
 static const umb_channel_style styles[] = {
-    {"physics.rmin", "viridis", UMB_RANGE_AUTO, 0, 0, -1, 0},
-    /* g < 1 is a shift to the red, so it is drawn red: coolwarm reversed, centred on 1. */
-    {"physics.redshift", "coolwarm_r", UMB_RANGE_SYMMETRIC, 1, 0, HIT_DISK, 1},
-    {"physics.doppler", "coolwarm_r", UMB_RANGE_SYMMETRIC, 1, 0, HIT_DISK, 1},
-    /* A fixed range keeps each class the same colour in every picture. */
-    {"physics.hit", "viridis", UMB_RANGE_FIXED, 0, 3, -1, 0},
-    {"physics.order", "magma", UMB_RANGE_AUTO, 0, 0, -1, 0},
-    {"physics.rhit", "magma", UMB_RANGE_AUTO, 0, 0, HIT_DISK, 1},
-    /* Screen coordinates are signed about the optical axis. */
-    {"impact.X", "coolwarm", UMB_RANGE_SYMMETRIC, 0, 0, -1, 0},
-    {"impact.Y", "coolwarm", UMB_RANGE_SYMMETRIC, 0, 0, -1, 0},
-    /* ST-map coordinates of the escaping rays' sky directions, in [0, 1]. */
-    {"stmap.R", "viridis", UMB_RANGE_FIXED, 0, 1, HIT_SKY, 0},
-    {"stmap.G", "viridis", UMB_RANGE_FIXED, 0, 1, HIT_SKY, 0},
+#define ROW_(id, group, channel, unit, err, style, definition) \
+    [UMB_CH_##id] = {channel, STYLE_ style},
+    UMB_AOV_CHANNELS(ROW_)
+#undef ROW_
 };
+#undef STYLE_
+_Static_assert(sizeof styles / sizeof styles[0] == UMB_CH_COUNT, "one style per channel");
 
 static const umb_channel_style fallback = {NULL, "viridis", UMB_RANGE_AUTO, 0, 0, -1, 0};
 
 const umb_channel_style *umb_channel_style_for(const char *channel)
 {
-    for (size_t i = 0; i < sizeof styles / sizeof styles[0]; i++)
-        if (channel && strcmp(styles[i].channel, channel) == 0)
-            return &styles[i];
-    return &fallback;
+    const int i = umb_aov_channel_index(channel);
+    return i >= 0 ? &styles[i] : &fallback;
 }
 
 const char *const *umb_channel_style_order(int *n)
 {
-    static const char *order[sizeof styles / sizeof styles[0]];
-    for (size_t i = 0; i < sizeof styles / sizeof styles[0]; i++)
-        order[i] = styles[i].channel;
-    *n = (int)(sizeof styles / sizeof styles[0]);
+    static const char *const order[UMB_CH_COUNT] = {
+#define NAME_(id, group, channel, unit, err, style, definition) [UMB_CH_##id] = channel,
+        UMB_AOV_CHANNELS(NAME_)
+#undef NAME_
+    };
+    *n = UMB_CH_COUNT;
     return order;
 }

@@ -2,8 +2,9 @@
  * channel_style.h - how each of umbra's EXR data channels is best shown in false colour.
  *
  * The look stage knows the EXR only by its channel names and header, never the renderer's
- * code; this table is that knowledge: the default colormap, how the range is chosen, and which
- * pixels carry no value (a redshift exists only where a ray hit the disk, physics.hit == 1).
+ * code; the channel table's STYLE column (src/aov/aov_table.h) is that knowledge: the default
+ * colormap, how the range is chosen, and which pixels carry no value (a redshift exists only
+ * where a ray hit the disk, physics.hit == 1). Every channel of the table has a style.
  */
 #ifndef UMBRA_TONEMAP_CHANNEL_STYLE_H
 #define UMBRA_TONEMAP_CHANNEL_STYLE_H
@@ -26,7 +27,7 @@ typedef struct {
 /* The style of a channel; unknown channels get the fallback style (viridis, auto range). */
 const umb_channel_style *umb_channel_style_for(const char *channel);
 
-/* umbra's data channels in a reading order (for the contact sheet); n is set to the count. */
+/* umbra's data channels in the table's order (for the contact sheet); n is set to the count. */
 const char *const *umb_channel_style_order(int *n);
 
 #endif

@@ -28,7 +28,7 @@ pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
 # One static archive of the libraries the loaders live in: a harness links only the objects it
 # needs (the renderer's OpenMP loop is never pulled in).
 file(GLOB FUZZ_LIB_SRC CONFIGURE_DEPENDS ${UMBRA_ROOT}/src/physics/*.c ${UMBRA_ROOT}/src/io/*.c
-     ${UMBRA_ROOT}/src/scene/*.c ${UMBRA_ROOT}/src/render/*.c)
+     ${UMBRA_ROOT}/src/aov/*.c ${UMBRA_ROOT}/src/scene/*.c ${UMBRA_ROOT}/src/render/*.c)
 add_library(umbra_fuzz_lib STATIC ${FUZZ_LIB_SRC})
 target_include_directories(umbra_fuzz_lib PUBLIC ${UMBRA_ROOT}/src)
 target_link_libraries(umbra_fuzz_lib PUBLIC PkgConfig::EXR PkgConfig::YAML m)
