@@ -3,7 +3,7 @@
  * value -> known colour), false-colour ranges and no-value pixels, the chromaticities -> colour
  * space rule, output formats, and the OCIO bridge against the reference values of the ACES
  * 1.0 SDR/HDR output transforms (docs/tonemap.md; OpenColorIO 2.1.2); the memory estimate and
- * the encoder's report of an allocation failure.
+ * the encoder's report of an allocation failure; a default style for every channel of the table.
  */
 #include <math.h>
 #include <stdint.h>
@@ -14,6 +14,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "aov/aov_table.h"
 #include "check.h"
 #include "tonemap/bridge.h"
 #include "tonemap/budget.h"
@@ -161,6 +162,64 @@ static void test_false_colour(void)
 
     CHECK(umb_false_colour_plan(k, NULL, 2, z, "jet", NULL, &info, err, sizeof err) != 0);
     CHECK(strstr(err, "\"jet\"") && strstr(err, "viridis"));
+}
+
+/* Every channel of the table has its own style (not the fallback), with a colormap that exists,
+ * in the table's order; the styles are docs/tonemap.md's "Defaults per channel". */
+static void test_channel_styles(void)
+{
+    static const umb_channel_style want[] = {
+        {"physics.rmin", "viridis", UMB_RANGE_AUTO, 0, 0, -1, 0},
+        {"physics.redshift", "coolwarm_r", UMB_RANGE_SYMMETRIC, 1, 0, 1, 1},
+        {"physics.doppler", "coolwarm_r", UMB_RANGE_SYMMETRIC, 1, 0, 1, 1},
+        {"physics.hit", "viridis", UMB_RANGE_FIXED, 0, 3, -1, 0},
+        {"physics.order", "magma", UMB_RANGE_AUTO, 0, 0, -1, 0},
+        {"physics.rhit", "magma", UMB_RANGE_AUTO, 0, 0, 1, 1},
+        {"impact.X", "coolwarm", UMB_RANGE_SYMMETRIC, 0, 0, -1, 0},
+        {"impact.Y", "coolwarm", UMB_RANGE_SYMMETRIC, 0, 0, -1, 0},
+        {"stmap.R", "viridis", UMB_RANGE_FIXED, 0, 1, 0, 0},
+        {"stmap.G", "viridis", UMB_RANGE_FIXED, 0, 1, 0, 0},
+        {"physics.time", "magma", UMB_RANGE_AUTO, 0, 0, 1, 1},
+    };
+    CHECK(sizeof want / sizeof want[0] == UMB_CH_COUNT);
+    int n = 0;
+    const char *const *order = umb_channel_style_order(&n);
+    CHECK(n == UMB_CH_COUNT);
+    for (int i = 0; i < UMB_CH_COUNT && i < n; i++) {
+        const char *ch = umb_aov_table[i].channel;
+        const umb_channel_style *st = umb_channel_style_for(ch);
+        int rev;
+        if (!st->channel || strcmp(st->channel, ch) != 0) {
+            fprintf(stderr, "no style for the table's channel %s\n", ch);
+            check_failures++;
+            continue;
+        }
+        CHECK(strcmp(order[i], ch) == 0);
+        CHECK(umb_colormap_find(st->colormap, &rev) != NULL);
+        CHECK(st->valid_hit >= -1 && st->valid_hit <= 3);
+        const umb_channel_style *w = &want[i];
+        if (strcmp(w->channel, ch) || strcmp(w->colormap, st->colormap) || w->rule != st->rule ||
+            w->a != st->a || w->b != st->b || w->valid_hit != st->valid_hit ||
+            w->zero_is_none != st->zero_is_none) {
+            fprintf(stderr, "style of %s: %s rule %d %g %g valid %d zero %d, want %s: %s\n", ch,
+                    st->colormap, (int)st->rule, st->a, st->b, st->valid_hit, st->zero_is_none,
+                    w->channel, w->colormap);
+            check_failures++;
+        }
+    }
+    CHECK(umb_channel_style_for("physics.bogus")->channel == NULL);
+    CHECK(umb_channel_style_for(NULL)->channel == NULL);
+
+    /* physics.time: a pinhole render's emission times are negative; sequential over the disk
+     * pixels, the sky (hit 0, stored as 0) drawn as no value. */
+    char err[256];
+    umb_false_colour_info info;
+    const float t[4] = {-61.5f, 0.0f, -48.25f, -55.0f}, hit[4] = {1, 0, 1, 1};
+    CHECK(umb_false_colour_plan(t, hit, 4, umb_channel_style_for("physics.time"), NULL, NULL,
+                                &info, err, sizeof err) == 0);
+    CHECK(info.lo == -61.5 && info.hi == -48.25 && info.valid == 3 && info.reversed == 0);
+    CHECK(strcmp(info.cmap_name, "magma") == 0);
+    CHECK(strcmp(info.no_value, "physics.hit != 1") == 0);
 }
 
 static void test_source_space(void)
@@ -323,6 +382,7 @@ int main(void)
 {
     test_colormaps();
     test_false_colour();
+    test_channel_styles();
     test_source_space();
     test_output_and_picture();
     test_ocio_bridge();
