@@ -30,7 +30,7 @@
  * The channels, in the order of the renderer's AOV buffers, --channels and the contact sheet.
  * X(ID, group, "channel", "unit", ERR, STYLE, "definition"):
  *   ID     UMB_CH_<ID>, the channel's index;
- *   GROUP  its group's name above (a group may own two channels: impact, stmap);
+ *   group  its group's name above (a group may own two channels: impact, stmap);
  *   ERR    1 if the error estimate reports it (hit is a class, impact comes from the camera
  *          alone and is the same for every method);
  *   STYLE  (colormap, range rule, a, b, valid, zero_is_none), umbra-tonemap's default look:
