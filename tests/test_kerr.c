@@ -21,7 +21,6 @@
 #include "physics/geodesic.h"
 #include "physics/isco.h"
 #include "physics/kerr.h"
-#include "physics/kerr_disk.h"
 
 #define DEG (UMB_PI / 180.0)
 
@@ -242,18 +241,18 @@ static void test_constants(void)
     CHECK_NEAR(umb_isco_radius(0.5), 4.2330, 1e-4);
     CHECK_NEAR(umb_isco_radius(-0.5), 7.5546, 1e-4);
     CHECK_NEAR(umb_isco_radius(0.998), 1.23697, 1e-5);
-    CHECK_NEAR(1.0 - umb_kerr_circular_energy(0.0, umb_isco_radius(0.0)), 0.057191, 1e-6);
-    CHECK_NEAR(1.0 - umb_kerr_circular_energy(0.998, umb_isco_radius(0.998)), 0.320994, 1e-6);
+    CHECK_NEAR(1.0 - umb_circular_energy(0.0, umb_isco_radius(0.0)), 0.057191, 1e-6);
+    CHECK_NEAR(1.0 - umb_circular_energy(0.998, umb_isco_radius(0.998)), 0.320994, 1e-6);
     /* the ISCO is the minimum of E(r) along circular orbits (BPT 1972) */
     const double as[4] = {0.9, -0.9, 0.3, 0.998};
     for (int i = 0; i < 4; i++) {
         const double ri = umb_isco_radius(as[i]), hstep = 1e-5 * ri;
-        const double dE = (umb_kerr_circular_energy(as[i], ri + hstep) -
-                           umb_kerr_circular_energy(as[i], ri - hstep)) / (2.0 * hstep);
+        const double dE = (umb_circular_energy(as[i], ri + hstep) -
+                           umb_circular_energy(as[i], ri - hstep)) / (2.0 * hstep);
         CHECK_NEAR(dE, 0.0, 1e-8);
         /* and L(r) has its minimum there too (dE = Omega dL) */
-        const double dL = (umb_kerr_circular_angmom(as[i], ri + hstep) -
-                           umb_kerr_circular_angmom(as[i], ri - hstep)) / (2.0 * hstep);
+        const double dL = (umb_circular_angmom(as[i], ri + hstep) -
+                           umb_circular_angmom(as[i], ri - hstep)) / (2.0 * hstep);
         CHECK_NEAR(dL, 0.0, 1e-8);
     }
     /* critical curve, notes: a = 0.9, theta_o = 60 deg: alpha in [-3.0959, 6.5894], beta_max 5.1355 */
@@ -859,37 +858,44 @@ static double ref_flux(double a, double r0, double r)
             for (int s = -1; s <= 1; s += 2) {
                 const double rr = m + s * hh * x[k], dr = 1e-5 * rr;
                 const double om = 1.0 / (rr * sqrt(rr) + a);
-                const double lp = (umb_kerr_circular_angmom(a, rr + dr) -
-                                   umb_kerr_circular_angmom(a, rr - dr)) / (2.0 * dr);
+                const double lp = (umb_circular_angmom(a, rr + dr) -
+                                   umb_circular_angmom(a, rr - dr)) / (2.0 * dr);
                 sum += hh * w[k] *
-                       (umb_kerr_circular_energy(a, rr) - om * umb_kerr_circular_angmom(a, rr)) * lp;
+                       (umb_circular_energy(a, rr) - om * umb_circular_angmom(a, rr)) * lp;
             }
     }
     const double om = 1.0 / (r * sqrt(r) + a);
     const double dom = -1.5 * sqrt(r) * om * om;
-    const double eml = umb_kerr_circular_energy(a, r) - om * umb_kerr_circular_angmom(a, r);
+    const double eml = umb_circular_energy(a, r) - om * umb_circular_angmom(a, r);
     return -dom / (eml * eml) * sum / (4.0 * UMB_PI * r);
+}
+
+/* g and delta of a Kerr ray (unit energy at the camera) emitted at r in the plane. */
+static double kerr_g(const umb_disk *d, double r, const umb_kerr_ray *ray, int outgoing,
+                     double *delta)
+{
+    const umb_disk_photon p = {ray->e, ray->lz, umb_disk_carter_k(d->a, ray->e, ray->lz, ray->q),
+                               1.0};
+    return umb_disk_redshift(d, r, &p, outgoing, delta);
 }
 
 static void test_disk(void)
 {
-    umb_kerr_disk d;
-    /* a = 0 agrees with disk.c, outside and inside the ISCO */
-    umb_disk d0;
-    CHECK(umb_disk_init(&d0, UMB_FLUX_NOVIKOV_THORNE, 3.0, 100.0, 1e4) == 0);
-    CHECK(umb_kerr_disk_init(&d, 0.0, UMB_FLUX_NOVIKOV_THORNE, 3.0, 100.0, 1e4) == 0);
+    umb_disk d;
+    /* a = 0: a distant Kerr ray's constants (E, L_z, Q) give the g and delta of the same photon
+     * described as a Schwarzschild ray (lambda, b), outside and inside the ISCO */
+    CHECK(umb_disk_init(&d, 0.0, UMB_FLUX_NOVIKOV_THORNE, 3.0, 100.0, 1e4) == 0);
     const double radii[4] = {3.5, 5.0, 6.0, 15.0};
     for (int i = 0; i < 4; i++)
         for (int out = 0; out < 2; out++) {
             umb_kerr_ray r;
             umb_kerr_ray_distant(0.0, 1.0, 3.0, 4.0, &r); /* lambda = -3 sin 1, b = 5 */
-            double nu, del, nu0, del0;
-            umb_kerr_disk_shift(&d, radii[i], &r, out, &nu, &del);
-            umb_disk_shift(&d0, radii[i], r.lambda, 5.0, out, &nu0, &del0);
-            CHECK_NEAR(nu, nu0, 1e-12 * nu0);
+            const umb_disk_photon s = {1.0, r.lambda, 25.0, 1.0};
+            double del, del0;
+            const double g = kerr_g(&d, radii[i], &r, out, &del);
+            const double g0 = umb_disk_redshift(&d, radii[i], &s, out, &del0);
+            CHECK_NEAR(g, g0, 1e-12 * g0);
             CHECK_NEAR(del, del0, 1e-12 * del0);
-            CHECK_NEAR(umb_kerr_disk_temperature(&d, radii[i]), umb_disk_temperature(&d0, radii[i]),
-                       1e-9 * 1e4);
         }
     /* Kerr: circular g = 1/(u^t (1 - Omega lambda)) for a distant camera, the ZAMO identity
      * g = delta e^nu / (1 - omega lambda), and delta against the special-relativistic Doppler
@@ -897,7 +903,7 @@ static void test_disk(void)
     const double spins[4] = {0.9, -0.6, 0.998, 1.0};
     for (int s = 0; s < 4; s++) {
         const double a = spins[s], rp = umb_kerr_horizon(a);
-        CHECK(umb_kerr_disk_init(&d, a, UMB_FLUX_NOVIKOV_THORNE, 1.05 * rp, 50.0, 1e4) == 0);
+        CHECK(umb_disk_init(&d, a, UMB_FLUX_NOVIKOV_THORNE, 1.05 * rp, 50.0, 1e4) == 0);
         for (int i = 0; i < 6; i++) {
             const double r = 1.08 * rp + (d.r_isco * 1.5 - rp) * i / 5.0 + 0.5 * i;
             for (int k = 0; k < 8; k++) {
@@ -913,9 +919,8 @@ static void test_disk(void)
                 ray.e = 1.0, ray.lz = loc.lambda, ray.q = loc.eta;
                 ray.lambda = loc.lambda, ray.eta = loc.eta, ray.nu_obs = 1.0;
                 const int out = m[0] < 0.0; /* the photon travels along -m */
-                double nu, del;
-                umb_kerr_disk_shift(&d, r, &ray, out, &nu, &del);
-                const double g = 1.0 / nu;
+                double del;
+                const double g = kerr_g(&d, r, &ray, out, &del);
                 CHECK(isfinite(g) && g > 0.0 && isfinite(del));
                 double lapse, omega, epsi;
                 umb_kerr_zamo_frame(a, r, 0.5 * UMB_PI, &lapse, &omega, &epsi);
@@ -927,8 +932,8 @@ static void test_disk(void)
                     vphi = (om - omega) * epsi / lapse;
                     vr = 0.0;
                     gam = 1.0 / sqrt(1.0 - vphi * vphi);
-                    CHECK_NEAR(umb_kerr_circular_ut(a, r), gam / lapse, 1e-11 * gam / lapse);
-                    CHECK_NEAR(g, 1.0 / (umb_kerr_circular_ut(a, r) * (1.0 - om * ray.lambda)),
+                    CHECK_NEAR(umb_circular_ut(a, r), gam / lapse, 1e-11 * gam / lapse);
+                    CHECK_NEAR(g, 1.0 / (umb_circular_ut(a, r) * (1.0 - om * ray.lambda)),
                                1e-12 * g);
                 } else {
                     /* plunge: u_t = -E, u_phi = L -> u^(t) = (E - omega L)/e^nu, u^(phi) = L/e^psi */
@@ -949,36 +954,35 @@ static void test_disk(void)
             umb_trace_result res;
             umb_kerr_trace(&ray, &o, &res, NULL);
             CHECK(res.hit == UMB_HIT_DISK && res.order == 0);
-            double nu, del;
-            umb_kerr_disk_shift(&d, res.r_hit, &ray, !res.outgoing_at_hit, &nu, &del);
+            const double g = kerr_g(&d, res.r_hit, &ray, !res.outgoing_at_hit, NULL);
             const double x = sqrt(res.r_hit);
-            CHECK_NEAR(1.0 / nu, sqrt(x) * x * sqrt(x * x * x - 3.0 * x + 2.0 * a) / (x * x * x + a),
+            CHECK_NEAR(g, sqrt(x) * x * sqrt(x * x * x - 3.0 * x + 2.0 * a) / (x * x * x + a),
                        1e-12);
         }
         /* flux: zero torque at the ISCO, against the quadrature of the Page-Thorne integral */
         const double r0 = d.r_zero;
-        CHECK(umb_kerr_disk_flux(&d, r0) == 0.0);
+        CHECK(umb_disk_flux(&d, r0) == 0.0);
         const double rs[3] = {1.3 * r0, 2.0 * r0, 10.0 * r0};
         for (int i = 0; i < 3; i++) {
-            const double f = umb_kerr_flux_nt(a, r0, rs[i]), fr = ref_flux(a, r0, rs[i]);
+            const double f = umb_flux_novikov_thorne(a, r0, rs[i]), fr = ref_flux(a, r0, rs[i]);
             CHECK_NEAR(f / fr, 1.0, 2e-6);
         }
-        CHECK(umb_kerr_disk_temperature(&d, 1.2 * r0) > 0.0);
-        CHECK(umb_kerr_disk_temperature(&d, 1.2 * r0) <= 1e4 * (1.0 + 1e-9));
+        CHECK(umb_disk_temperature(&d, 1.2 * r0) > 0.0);
+        CHECK(umb_disk_temperature(&d, 1.2 * r0) <= 1e4 * (1.0 + 1e-9));
     }
-    /* a = 0 peak at 9.551 (Page and Thorne 1974), as disk.c */
-    CHECK(umb_kerr_disk_init(&d, 0.0, UMB_FLUX_NOVIKOV_THORNE, 6.0, 100.0, 1e4) == 0);
+    /* a = 0 peak at 9.551 (Page and Thorne 1974) */
+    CHECK(umb_disk_init(&d, 0.0, UMB_FLUX_NOVIKOV_THORNE, 6.0, 100.0, 1e4) == 0);
     double best = 0.0, rbest = 0.0;
     for (double r = 6.0; r < 20.0; r += 1e-3) {
-        const double f = umb_kerr_disk_flux(&d, r);
+        const double f = umb_disk_flux(&d, r);
         if (f > best)
             best = f, rbest = r;
     }
     CHECK_NEAR(rbest, 9.551, 2e-3);
     /* retrograde disk: a < 0 puts the ISCO at 9 for a = -1 */
-    CHECK(umb_kerr_disk_init(&d, -1.0, UMB_FLUX_NOVIKOV_THORNE, 9.0, 100.0, 1e4) == 0);
+    CHECK(umb_disk_init(&d, -1.0, UMB_FLUX_NOVIKOV_THORNE, 9.0, 100.0, 1e4) == 0);
     CHECK_NEAR(d.r_isco, 9.0, 1e-12);
-    CHECK(umb_kerr_disk_init(&d, 0.5, UMB_FLUX_NOVIKOV_THORNE, 1.5, 100.0, 1e4) != 0); /* < r+ */
+    CHECK(umb_disk_init(&d, 0.5, UMB_FLUX_NOVIKOV_THORNE, 1.5, 100.0, 1e4) != 0); /* < r+ */
 }
 
 /* ---------------------------------------------------------------------------------------- */

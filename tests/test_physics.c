@@ -140,13 +140,21 @@ static void test_deflection(void)
         }
 }
 
+/* g and delta for a Schwarzschild ray of lambda = L_z/E and b = L/E (E = 1, camera at infinity). */
+static double schw_g(const umb_disk *d, double r, double lambda, double b, int outgoing,
+                     double *delta)
+{
+    const umb_disk_photon p = {1.0, lambda, b * b, 1.0};
+    return umb_disk_redshift(d, r, &p, outgoing, delta);
+}
+
 static void test_disk_hits(void)
 {
     /* Face-on observer on +z: ex = z, the first crossing is at phi = pi/2 exactly. */
     const double ex[3] = {0, 0, 1}, ey[3] = {1, 0, 0};
     const double bs[3] = {7.0, 10.0, 15.0};
     umb_disk d;
-    CHECK(umb_disk_init(&d, UMB_FLUX_NOVIKOV_THORNE, 6.0, 1000.0, 1e4) == 0);
+    CHECK(umb_disk_init(&d, 0.0, UMB_FLUX_NOVIKOV_THORNE, 6.0, 1000.0, 1e4) == 0);
     for (int i = 0; i < 3; i++) {
         const double want = crossing_radius(bs[i]);
         for (int m = 0; m < 2; m++) {
@@ -160,27 +168,25 @@ static void test_disk_hits(void)
             CHECK_NEAR(res.r_hit, want, 1e-6);
             CHECK_NEAR(res.phi_end, 0.5 * UMB_PI, 1e-15);
             /* face-on, lambda = 0: g = 1/u^t = sqrt(1 - 3/r) (Cunningham 1975) */
-            double nu, delta;
-            umb_disk_shift(&d, res.r_hit, 0.0, bs[i], !res.outgoing_at_hit, &nu, &delta);
-            CHECK_NEAR(1.0 / nu, sqrt(1.0 - 3.0 / want), 1e-7);
+            double delta;
+            const double g = schw_g(&d, res.r_hit, 0.0, bs[i], !res.outgoing_at_hit, &delta);
+            CHECK_NEAR(g, sqrt(1.0 - 3.0 / want), 1e-7);
             /* g = delta sqrt(1 - 2/r) at a = 0 */
-            CHECK_NEAR(1.0 / nu, delta * sqrt(1.0 - 2.0 / res.r_hit), 1e-12);
+            CHECK_NEAR(g, delta * sqrt(1.0 - 2.0 / res.r_hit), 1e-12);
         }
     }
     /* At the ISCO face-on: g = 1/sqrt(2). */
-    double nu, delta;
-    umb_disk_shift(&d, 6.0, 0.0, 7.0, 1, &nu, &delta);
-    CHECK_NEAR(1.0 / nu, 1.0 / sqrt(2.0), 1e-15);
+    double delta;
+    CHECK_NEAR(schw_g(&d, 6.0, 0.0, 7.0, 1, &delta), 1.0 / sqrt(2.0), 1e-15);
     /* Edge of a circular orbit with lambda != 0: g = 1 / (u^t (1 - Omega lambda)). */
     const double r = 10.0, lam = -4.0;
-    umb_disk_shift(&d, r, lam, 8.0, 1, &nu, &delta);
-    CHECK_NEAR(1.0 / nu, sqrt(1.0 - 3.0 / r) / (1.0 - pow(r, -1.5) * lam), 1e-14);
+    CHECK_NEAR(schw_g(&d, r, lam, 8.0, 1, &delta), sqrt(1.0 - 3.0 / r) / (1.0 - pow(r, -1.5) * lam),
+               1e-14);
     /* Inside the ISCO the plunging gas has u^r < 0; at the ISCO itself the plunge matches the
      * circular orbit. */
-    double nu_in, d_in, nu_out, d_out;
-    umb_disk_shift(&d, 6.0 - 1e-9, 2.0, 8.0, 1, &nu_in, &d_in);
-    umb_disk_shift(&d, 6.0, 2.0, 8.0, 1, &nu_out, &d_out);
-    CHECK_NEAR(nu_in, nu_out, 1e-6);
+    double d_in, d_out;
+    CHECK_NEAR(schw_g(&d, 6.0 - 1e-9, 2.0, 8.0, 1, &d_in), schw_g(&d, 6.0, 2.0, 8.0, 1, &d_out),
+               1e-6);
 }
 
 /* G = integral of b / ((1 + b w) w) du from u0 to u (before the periapsis), w = du/dphi. */
@@ -384,7 +390,7 @@ static void test_colour_lut(void)
 static void test_flux(void)
 {
     umb_disk d;
-    CHECK(umb_disk_init(&d, UMB_FLUX_NOVIKOV_THORNE, 6.0, 100.0, 1e4) == 0);
+    CHECK(umb_disk_init(&d, 0.0, UMB_FLUX_NOVIKOV_THORNE, 6.0, 100.0, 1e4) == 0);
     /* zero at the ISCO, peak at r = 9.551 for a = 0 (Page and Thorne 1974) */
     CHECK(umb_disk_flux(&d, 6.0) == 0.0);
     double best = 0.0, rbest = 0.0;
@@ -400,13 +406,13 @@ static void test_flux(void)
     CHECK_NEAR(umb_disk_flux(&d, r) / (3.0 / (8.0 * UMB_PI * r * r * r) * (1.0 - sqrt(6.0 / r))),
                1.0, 1e-3);
     /* Shakura-Sunyaev: T ~ r^-3/4 (1 - sqrt(r_in/r))^1/4, peak at r = (49/36) r_in. */
-    CHECK(umb_disk_init(&d, UMB_FLUX_SHAKURA_SUNYAEV, 4.0, 100.0, 5e3) == 0);
+    CHECK(umb_disk_init(&d, 0.0, UMB_FLUX_SHAKURA_SUNYAEV, 4.0, 100.0, 5e3) == 0);
     CHECK_NEAR(umb_disk_temperature(&d, 49.0 / 36.0 * 4.0), 5e3, 1e-6);
     const double t20 = umb_disk_temperature(&d, 20.0), t40 = umb_disk_temperature(&d, 40.0);
     CHECK_NEAR(t40 / t20, pow(2.0, -0.75) * pow((1 - sqrt(0.1)) / (1 - sqrt(0.2)), 0.25), 1e-12);
     /* bad edges refused */
-    CHECK(umb_disk_init(&d, UMB_FLUX_NOVIKOV_THORNE, 1.5, 100.0, 1e4) != 0);
-    CHECK(umb_disk_init(&d, UMB_FLUX_NOVIKOV_THORNE, 10.0, 9.0, 1e4) != 0);
+    CHECK(umb_disk_init(&d, 0.0, UMB_FLUX_NOVIKOV_THORNE, 1.5, 100.0, 1e4) != 0);
+    CHECK(umb_disk_init(&d, 0.0, UMB_FLUX_NOVIKOV_THORNE, 10.0, 9.0, 1e4) != 0);
 }
 
 int main(void)

@@ -306,7 +306,7 @@ static void test_spectral(void)
     CHECK_NEAR(img.lambda[0], 362.5, 1e-12);
     CHECK_NEAR(img.lambda[93], 827.5, 1e-12);
     umb_disk d;
-    umb_disk_init(&d, UMB_FLUX_NOVIKOV_THORNE, 6.0, 100.0, 1e4);
+    umb_disk_init(&d, 0.0, UMB_FLUX_NOVIKOV_THORNE, 6.0, 100.0, 1e4);
     const size_t npix = 21 * 21;
     int disk_pixels = 0;
     for (size_t i = 0; i < npix; i++) {

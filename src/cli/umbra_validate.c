@@ -9,7 +9,7 @@
  * steps, dopri5 at tolerances 1e-3 .. 1e-12, analytic - and each result is compared with the
  * analytic (closed-form, exact) trace of the same ray:
  *   r_hit   |r_hit - r_hit,exact| (M) where both end on the disk at the same crossing;
- *   g       |g - g_exact| of the redshift g = nu_obs / nu_gas (umb_disk_shift, as render.c);
+ *   g       |g - g_exact| of the redshift g = nu_obs / nu_gas (umb_disk_redshift, as render.c);
  *   dir     angle between the escape directions (radians) where both escape;
  *   wrong   rays whose end (sky, disk, horizon, unresolved) or crossing count differs;
  *   drift   the largest conserved-quantity drift |b^2 (u'^2 + u^2 (1-2u)) - 1| reported;
@@ -44,7 +44,6 @@
 #include "physics/disk.h"
 #include "physics/geodesic.h"
 #include "physics/kerr.h"
-#include "physics/kerr_disk.h"
 #include "render/aov.h"
 #include "render/camera.h"
 #include "render/render.h"
@@ -160,7 +159,7 @@ static int camera_setup(camera_ctx *c, const char *yaml, int width, int height)
     if (load(yaml, sets, 2, &c->sc) != 0)
         return -1;
     umb_camera_init(&c->cam, &c->sc);
-    umb_disk_init(&c->disk, UMB_FLUX_NOVIKOV_THORNE, c->sc.disk.inner, c->sc.disk.outer,
+    umb_disk_init(&c->disk, 0.0, UMB_FLUX_NOVIKOV_THORNE, c->sc.disk.inner, c->sc.disk.outer,
                   c->sc.disk.temperature);
     const int disk = c->sc.disk.enabled;
     umb_trace_opts o = {UMB_INTEGRATOR_ANALYTIC, 0, 0, c->sc.integrator.max_steps, disk,
@@ -173,10 +172,8 @@ static int camera_setup(camera_ctx *c, const char *yaml, int width, int height)
 /* Redshift g = E_obs / E_emit of a disk hit, as render.c computes it. */
 static double redshift(const camera_ctx *c, const umb_camera_ray *cr, const umb_trace_result *r)
 {
-    double nu_gas, delta;
-    umb_disk_shift(&c->disk, r->r_hit, cr->lambda, cr->ray.b, !r->outgoing_at_hit, &nu_gas,
-                   &delta);
-    return c->cam.nu_obs / nu_gas;
+    const umb_disk_photon p = {1.0, cr->lambda, cr->ray.b * cr->ray.b, c->cam.nu_obs};
+    return umb_disk_redshift(&c->disk, r->r_hit, &p, !r->outgoing_at_hit, NULL);
 }
 
 static double angle_between(const double a[3], const double b[3])
@@ -397,8 +394,7 @@ typedef struct {
     umb_scene sc;
     umb_camera cam;      /* as the renderer builds it (spin 0: the Schwarzschild camera) */
     umb_camera kcam;     /* the same camera with Kerr rays (at spin 0 too: the a = 0 check) */
-    umb_kerr_disk kdisk;
-    umb_disk disk;       /* spin 0 only: the Schwarzschild disk of the closed-form check */
+    umb_disk disk;       /* the disk at this spin, for both tracers */
     umb_trace_opts kopts;   /* umb_kerr_trace: dopri5, disk, escape direction wanted */
     umb_trace_opts aopts;   /* spin 0 only: umb_trace, closed form */
     double spin;
@@ -426,15 +422,12 @@ static int kcam_setup(kcam_ctx *c, const char *cam_yaml, double spin, int width,
     c->kcam.kerr = 1; /* spin 0: generate_kerr's rays, umb_kerr_ray_* at a = 0 */
     /* the disk edges as render.c passes them to the Kerr disk */
     const double r_in = fmax(c->sc.disk.inner, umb_kerr_horizon(spin) * (1.0 + 1e-9));
-    if (umb_kerr_disk_init(&c->kdisk, spin, UMB_FLUX_NOVIKOV_THORNE, r_in, c->sc.disk.outer,
-                           c->sc.disk.temperature) != 0) {
+    if (umb_disk_init(&c->disk, spin, UMB_FLUX_NOVIKOV_THORNE, r_in, c->sc.disk.outer,
+                      c->sc.disk.temperature) != 0) {
         fprintf(stderr, PROG ": Kerr disk %g..%g refused at spin %g\n", r_in, c->sc.disk.outer,
                 spin);
         return -1;
     }
-    if (spin == 0.0)
-        umb_disk_init(&c->disk, UMB_FLUX_NOVIKOV_THORNE, c->sc.disk.inner, c->sc.disk.outer,
-                      c->sc.disk.temperature);
     umb_trace_opts o = {UMB_INTEGRATOR_DOPRI5, KERR_REF_TOL, 0.02, c->sc.integrator.max_steps,
                         1, c->sc.disk.inner, c->sc.disk.outer, 1, 40.0, 0};
     c->kopts = o;
@@ -450,9 +443,8 @@ static double kerr_g(const kcam_ctx *c, const umb_kerr_ray *kr, const umb_trace_
 {
     if (r->hit != UMB_HIT_DISK)
         return NAN;
-    double nu_gas, delta;
-    umb_kerr_disk_shift(&c->kdisk, r->r_hit, kr, !r->outgoing_at_hit, &nu_gas, &delta);
-    return 1.0 / nu_gas;
+    const umb_disk_photon p = {kr->e, kr->lz, umb_disk_carter_k(kr->a, kr->e, kr->lz, kr->q), 1.0};
+    return umb_disk_redshift(&c->disk, r->r_hit, &p, !r->outgoing_at_hit, NULL);
 }
 
 /* Traces rays [lo, hi) with umb_kerr_trace at tolerance tol; returns the wall time. */
@@ -782,10 +774,10 @@ static int run_kerr(FILE *csv, FILE *md, long nk, uint64_t seed, int repeat, int
             gout[i] = kerr_g(c, &kz[i].cr.kray, &res[i]);
             gref[i] = NAN;
             if (ref[i].hit == UMB_HIT_DISK) { /* as render.c at spin 0 */
-                double nu_gas, delta;
-                umb_disk_shift(&c->disk, ref[i].r_hit, kz[i].sr.lambda, kz[i].sr.ray.b,
-                               !ref[i].outgoing_at_hit, &nu_gas, &delta);
-                gref[i] = c->cam.nu_obs / nu_gas;
+                const double b = kz[i].sr.ray.b;
+                const umb_disk_photon p = {1.0, kz[i].sr.lambda, b * b, c->cam.nu_obs};
+                gref[i] = umb_disk_redshift(&c->disk, ref[i].r_hit, &p, !ref[i].outgoing_at_hit,
+                                            NULL);
             }
         }
         compare_set(ref, res, gref, gout, 0, n0, &m0, scratch);
@@ -866,7 +858,7 @@ static int run_kerr(FILE *csv, FILE *md, long nk, uint64_t seed, int repeat, int
                 "method), single thread, best of %d passes. umbra has no closed form for Kerr, "
                 "so **the errors are against umb_kerr_trace at tolerance %.0e** (the last row; "
                 "it is checked against independent solutions below). r_hit in M, g absolute "
-                "(umb_kerr_disk_shift, as render.c), escape direction in radians; max and median "
+                "(umb_disk_redshift, as render.c), escape direction in radians; max and median "
                 "over the rays where both agree on the class; drift is the largest relative "
                 "violation of the first integrals (radial, polar, L_z, |n| = 1; kerr.h).\n\n",
             repeat, KERR_REF_TOL);
@@ -896,7 +888,7 @@ static int run_kerr(FILE *csv, FILE *md, long nk, uint64_t seed, int repeat, int
     fprintf(md, "\nThe Kerr reference (umb_kerr_trace at %.0e) against independent solutions, "
                 "ray by ray: at a = 0 against the closed-form Schwarzschild trace of the same "
                 "pixels (%ld rays from the same four cameras at spin 0, the ZAMO pinhole then "
-                "being the static one; g from umb_disk_shift, as render.c at spin 0); at each "
+                "being the static one; g from umb_disk_redshift, as render.c at spin 0); at each "
                 "spin of the set against a second integrator of %s (Boyer-Lindquist theta and "
                 "phi, classical RK4 with step doubling and Richardson extrapolation, tolerance "
                 "%.0e; %ld rays a spin from all four cameras, %.0f us and %.0f steps a ray",

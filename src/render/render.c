@@ -16,7 +16,6 @@
 #include "physics/constants.h"
 #include "physics/disk.h"
 #include "physics/geodesic.h"
-#include "physics/kerr_disk.h"
 #include "render/camera.h"
 #include "render/footprint.h"
 #include "render/sky.h"
@@ -42,8 +41,7 @@ double umb_render_exposure(const umb_scene *sc)
 /* Everything a sample needs, fixed for the whole render (read-only in the loop). */
 typedef struct {
     umb_camera cam;
-    umb_disk disk;                /* spin 0 */
-    umb_kerr_disk kdisk;          /* spin != 0 */
+    umb_disk disk;                /* every spin */
     umb_trace_opts beauty_opts;   /* samples: escape direction only with a sky */
     umb_trace_opts centre_opts;   /* pixel-centre ray: escape direction if stmap/order asked */
     umb_trace_opts beam_opts;     /* finite-difference rays of a sky footprint: no disk */
@@ -83,20 +81,18 @@ static void disk_emission_plain(const render_ctx *c, const umb_camera_ray *cr,
                                 const umb_trace_result *res, double *g, double *delta,
                                 double *t_emit)
 {
-    double nu_gas;
-    /* The physical photon runs opposite to the backward ray. */
+    umb_disk_photon p;
     if (c->cam.kerr) {
-        /* Kerr rays are normalised to unit energy at the camera: g = 1 / nu_gas (kerr.h). */
-        umb_kerr_disk_shift(&c->kdisk, res->r_hit, &cr->kray, !res->outgoing_at_hit, &nu_gas,
-                            delta);
-        *g = 1.0 / nu_gas;
-        *t_emit = umb_kerr_disk_temperature(&c->kdisk, res->r_hit);
+        /* Kerr rays are normalised to unit energy at the camera (kerr.h). */
+        const umb_kerr_ray *k = &cr->kray;
+        p = (umb_disk_photon){k->e, k->lz, umb_disk_carter_k(c->disk.a, k->e, k->lz, k->q), 1.0};
     } else {
-        umb_disk_shift(&c->disk, res->r_hit, cr->lambda, cr->ray.b, !res->outgoing_at_hit,
-                       &nu_gas, delta);
-        *g = c->cam.nu_obs / nu_gas;
-        *t_emit = umb_disk_temperature(&c->disk, res->r_hit);
+        /* Schwarzschild rays have E = 1 at infinity and K = b^2; the camera measures nu_obs. */
+        p = (umb_disk_photon){1.0, cr->lambda, cr->ray.b * cr->ray.b, c->cam.nu_obs};
     }
+    /* The physical photon runs opposite to the backward ray. */
+    *g = umb_disk_redshift(&c->disk, res->r_hit, &p, !res->outgoing_at_hit, delta);
+    *t_emit = umb_disk_temperature(&c->disk, res->r_hit);
 }
 
 /* g and delta of the disk hit, and the emitted temperature there. */
@@ -761,14 +757,13 @@ int umb_render(const umb_scene *sc, int threads, umb_image *img, umb_progress_fn
         const umb_flux_profile p = sc->disk.profile == UMB_PROFILE_SHAKURA_SUNYAEV
                                        ? UMB_FLUX_SHAKURA_SUNYAEV
                                        : UMB_FLUX_NOVIKOV_THORNE;
-        /* An edge set at the horizon itself sits just outside it (the Kerr disk needs r > r+). */
-        const double r_in_kerr =
-            fmax(sc->disk.inner, umb_kerr_horizon(sc->spacetime.spin) * (1.0 + 1e-9));
-        const int bad = c.cam.kerr ? umb_kerr_disk_init(&c.kdisk, sc->spacetime.spin, p,
-                                                        r_in_kerr, sc->disk.outer,
-                                                        sc->disk.temperature)
-                                   : umb_disk_init(&c.disk, p, sc->disk.inner, sc->disk.outer,
-                                                   sc->disk.temperature);
+        /* Kerr rays: an edge set at the horizon itself sits just outside it, where the Kerr
+         * tracer stops (kerr.h). */
+        const double r_in =
+            c.cam.kerr ? fmax(sc->disk.inner, umb_kerr_horizon(sc->spacetime.spin) * (1.0 + 1e-9))
+                       : sc->disk.inner;
+        const int bad = umb_disk_init(&c.disk, sc->spacetime.spin, p, r_in, sc->disk.outer,
+                                      sc->disk.temperature);
         if (bad) {
             free(c.bin_ln_a);
             free(c.bin_c2);
