@@ -3,7 +3,7 @@
  *
  * What it is. A multiplicative factor f on the EMITTED (gas-frame) temperature of the disk:
  *   T_emit(r, phi, t) = T(r) * f(r, phi, t),
- * T(r) the smooth profile of disk.h / kerr_disk.h. f models a local temperature fluctuation of
+ * T(r) the smooth profile of disk.h. f models a local temperature fluctuation of
  * the gas (hot and cool patches of a turbulent flow), so the local blackbody changes colour and
  * brightness together, consistently (B_nu(T f)); it never moves the emitting surface, changes the
  * velocity field or the redshift. It is procedural - noise shaped to look like sheared turbulence
