@@ -19,7 +19,9 @@
 #include "physics/analytic.h"
 #include "physics/binet.h"
 #include "physics/constants.h"
+#include "physics/hermite.h"
 #include "physics/schwarzschild.h"
+#include "physics/slab_layer.h"
 
 void umb_trace_seed(const umb_ray *ray, const umb_trace_opts *opts, umb_trace_result *res);
 
@@ -36,7 +38,7 @@ static umb_binet_state plain_step(umb_integrator m, umb_binet_state y, double h)
     umb_binet_state out;
     if (m == UMB_INTEGRATOR_RK4)
         return umb_rk4_step(y, h);
-    (void)umb_dopri5_step(y, h, 1.0, 1.0, &out);
+    (void)umb_binet_dopri5(y, h, 1.0, 1.0, &out);
     return out;
 }
 
@@ -126,13 +128,7 @@ static void trace_radial_layer(const umb_ray *ray, const umb_trace_opts *opts,
         }
         seg.t_emit = 0.5 * (seg.t_ends[0] + seg.t_ends[1]);
         seg.time_valid = opts->need_time && (isfinite(r0) || inward);
-        if (col > 0.0 && layer->segment(layer->ctx, &seg)) {
-            res->hit = UMB_HIT_DISK;
-            res->r_hit = seg.r;
-            res->outgoing_at_hit = seg.outgoing;
-            res->hit_azimuth = seg.azimuth;
-            res->t_emit = seg.time_valid ? seg.t_emit : 0.0;
-            res->time_valid = seg.time_valid;
+        if (col > 0.0 && umb_slab_report(layer, &seg, res)) {
             res->rmin = fmin(r0, inward ? seg.r : r0);
             return;
         }
@@ -180,93 +176,39 @@ static double layer_density(const umb_ray *ray, const umb_trace_opts *opts, doub
         return 0.0;
     double zc, dzc;
     zeta(ray, phi, &zc, &dzc);
-    const double x = zc * r / H;
-    return exp(-0.5 * x * x) / (u * u * ray->b);
+    return umb_slab_gauss(zc * r, H) / (u * u * ray->b);
 }
 
-double umb_layer_extent(const umb_layer *layer)
-{
-    return layer->extent > 6.0 ? layer->extent : 6.0;
-}
-
-/*
- * The largest step in phi from (phi, y) that keeps Simpson's rule on the slab accurate, with
- * X = umb_layer_extent (the slab is resolved where |z| < X H; the Gaussian is 1.5e-8 at 6 H):
- *  - far from the plane, z/r = zeta moves at most at |zeta'| <= R_z (the amplitude of zeta), so
- *    the step may not bring zeta into the zone |zeta| < X H / r_in (the slab's angular extent,
- *    r >= r_in) faster than that (a bound, not a forecast: z can turn back toward the plane);
- *  - in the zone, |dz| <= 0.4 H per step while |z| < X H, else a step that stops about X H
- *    short of the slab; inside the slab the disk's sharp radial edges are landed on (linear
- *    forecast, crossing by at most 1e-3 H), so no Simpson step straddles one;
- *  - no cap inward below the photon sphere inside r_in (certain capture) or outward beyond
- *    r_out: no slab is met.
- */
+/* The largest step in phi from (phi, y) near the slab (slab_layer.h): zc = zeta moves at most at
+ * its amplitude R_z; no cap inward below the photon sphere inside r_in (certain capture) or
+ * outward beyond r_out: no slab is met. */
 static double layer_step_cap(const umb_ray *ray, const umb_trace_opts *opts,
                              const umb_layer *layer, double phi, umb_binet_state y)
 {
     if (!(y.u > 0.0))
         return INFINITY;
-    const double r = 1.0 / y.u, H = layer->thickness, X = umb_layer_extent(layer);
+    const double r = 1.0 / y.u;
     if ((r < opts->r_in && y.w > 0.0 && r < 3.0) || (r > opts->r_out && y.w < 0.0))
         return INFINITY;
     double zc, dzc;
     zeta(ray, phi, &zc, &dzc);
-    const double rz = hypot(ray->ex[2], ray->ey[2]), zone = X * H / opts->r_in;
-    if (fabs(zc) > zone)
-        return fmax(fabs(zc) - zone, 0.1 * zone) / rz;
-    const double z = zc * r;
-    const double dr = -y.w * r * r; /* dr/dphi */
-    if (fabs(z) >= X * H) {
-        const double rate = fmax(fabs(dzc * r + zc * dr), fabs(dzc) * r); /* >= |dz/dphi| */
-        return rate > 0.0 ? fmax(0.4 * H, fabs(z) - X * H) / rate : INFINITY;
-    }
-    double cap = INFINITY;
-    const double edges[2] = {opts->r_in, opts->r_out};
-    for (int k = 0; k < 2; k++)
-        if ((edges[k] - r) * dr > 0.0)
-            cap = fmin(cap, (fabs(edges[k] - r) + 1e-3 * H) / fabs(dr));
-    const double rate = fmax(fabs(dzc * r + zc * dr), fabs(dzc) * r);
-    return rate > 0.0 ? fmin(cap, 0.4 * H / rate) : cap;
+    const double rz = hypot(ray->ex[2], ray->ey[2]);
+    return umb_slab_step_cap(layer, opts, r, zc, dzc, -y.w * r * r, rz);
 }
 
-/* Fraction of the step (y -> y1 over h) at which the ray meets a radial edge of the slab
- * (r_in or r_out) inside it, from the cubic Hermite interpolant of u (u' = w), or 1 if none:
- * steps that would straddle an edge with |z| < X H at either end are retried ending on it, so
- * Simpson's rule never sees the edge's step between its nodes. A step starting or ending
- * within 1e-5 H of the edge is not retried (it is on it). */
+/* Fraction of the step (y -> y1 over h) at which the ray meets a slab edge (slab_layer.h;
+ * u' = w). */
 static double layer_edge_fraction(const umb_ray *ray, const umb_trace_opts *opts,
                                   const umb_layer *layer, double phi, umb_binet_state y,
                                   umb_binet_state y1, double h)
 {
     if (!(y.u > 0.0 && y1.u > 0.0))
         return 1.0;
-    const double H = layer->thickness, X = umb_layer_extent(layer);
     double z0, z1, dz;
     zeta(ray, phi, &z0, &dz);
     zeta(ray, phi + h, &z1, &dz);
-    if (!(fabs(z0 / y.u) < X * H || fabs(z1 / y1.u) < X * H))
-        return 1.0;
-    const double r0 = 1.0 / y.u, r1 = 1.0 / y1.u, edges[2] = {opts->r_in, opts->r_out};
-    double best = 1.0;
-    for (int k = 0; k < 2; k++) {
-        const double e = edges[k], ue = 1.0 / e;
-        if (!((r0 - e) * (r1 - e) < 0.0) || fabs(r0 - e) <= 1e-5 * H || fabs(r1 - e) <= 1e-5 * H)
-            continue;
-        /* bisection on the Hermite cubic of u - ue */
-        const double g0 = y.u - ue, g1 = y1.u - ue, d0 = h * y.w, d1 = h * y1.w;
-        double lo = 0.0, hi = 1.0;
-        for (int it = 0; it < 50; it++) {
-            const double t = 0.5 * (lo + hi), t2 = t * t, t3 = t2 * t;
-            const double p = (2.0 * t3 - 3.0 * t2 + 1.0) * g0 + (t3 - 2.0 * t2 + t) * d0 +
-                             (-2.0 * t3 + 3.0 * t2) * g1 + (t3 - t2) * d1;
-            if (p * g0 > 0.0)
-                lo = t;
-            else
-                hi = t;
-        }
-        best = fmin(best, hi);
-    }
-    return best;
+    return umb_slab_edge_fraction(layer, opts, h, y.u, y.w, z0, y1.u, y1.w, z1,
+                                  UMB_SLAB_EDGE_BITS_BINET);
 }
 
 void umb_trace(const umb_ray *ray, const umb_trace_opts *opts, umb_trace_result *res)
@@ -354,12 +296,12 @@ void umb_trace_layer(const umb_ray *ray, const umb_trace_opts *opts, const umb_l
         double h_next = h;
         res->steps++;
         if (dopri) {
-            const double err = umb_dopri5_step(y, h_try, tol, atol, &y1);
-            if (err > 1.0) { /* reject: shrink, at most by 5x (Hairer's safety factors) */
-                h = h_try * fmax(0.2, 0.9 * pow(err, -0.2));
+            const double err = umb_binet_dopri5(y, h_try, tol, atol, &y1);
+            if (!umb_dopri5_accepted(err)) { /* reject: shrink, at most by 5x */
+                h = h_try * umb_dopri5_factor(err);
                 continue;
             }
-            h_next = h_try * fmin(5.0, fmax(0.2, 0.9 * pow(fmax(err, 1e-300), -0.2)));
+            h_next = h_try * umb_dopri5_factor(err);
             if (to_cross) /* a shortened step says nothing about the step size the ray needs */
                 h_next = fmax(h_next, h);
         } else {
@@ -407,8 +349,8 @@ void umb_trace_layer(const umb_ray *ray, const umb_trace_opts *opts, const umb_l
             passed_periapsis = 1;
         /* Midpoint state from the cubic Hermite interpolant (u' = w, w' = u(3u - 1) known) */
         const double d0 = y.u * (3.0 * y.u - 1.0), d1 = y1.u * (3.0 * y1.u - 1.0);
-        const double wm = 0.5 * (y.w + y1.w) + h_try * (d0 - d1) / 8.0;
-        const double um = 0.5 * (y.u + y1.u) + h_try * (y.w - y1.w) / 8.0;
+        const double wm = umb_hermite_mid(h_try, y.w, d0, y1.w, d1);
+        const double um = umb_hermite_mid(h_try, y.u, y.w, y1.u, y1.w);
         const double G0 = G, G_const0 = G_const, s_leg0 = s_leg;
         if (timed) {
             /* Simpson's rule on dG/dphi = b / (1 + s b w) */
@@ -428,10 +370,9 @@ void umb_trace_layer(const umb_ray *ray, const umb_trace_opts *opts, const umb_l
             /* Simpson's rule on the Gaussian; the step cap keeps |dz| <= 0.4 H */
             const double H = layer->thickness;
             const double col =
-                h_try / 6.0 *
-                (layer_density(ray, opts, H, phi, y.u) +
-                 4.0 * layer_density(ray, opts, H, phi + 0.5 * h_try, um) +
-                 layer_density(ray, opts, H, phi + h_try, y1.u));
+                umb_slab_simpson(h_try, layer_density(ray, opts, H, phi, y.u),
+                                 layer_density(ray, opts, H, phi + 0.5 * h_try, um),
+                                 layer_density(ray, opts, H, phi + h_try, y1.u));
             if (col > 0.0) {
                 umb_layer_segment seg;
                 double p[3];
@@ -451,13 +392,8 @@ void umb_trace_layer(const umb_ray *ray, const umb_trace_opts *opts, const umb_l
                 seg.t_ends[1] =
                     seg.time_valid ? emission_time(G, G_const, s_leg, seg.r_ends[1]) : 0.0;
                 seg.t_emit = 0.5 * (seg.t_ends[0] + seg.t_ends[1]);
-                if (layer->segment(layer->ctx, &seg)) {
-                    res->hit = UMB_HIT_DISK;
-                    res->r_hit = seg.r;
+                if (umb_slab_report(layer, &seg, res)) {
                     res->phi_end = phi + 0.5 * h_try;
-                    res->outgoing_at_hit = seg.outgoing;
-                    res->t_emit = seg.t_emit;
-                    res->time_valid = seg.time_valid;
                     r_end = fmin(seg.r, 1.0 / y1.u);
                     if (y.w > 0.0 && y1.w <= 0.0)
                         passed_periapsis = 1;

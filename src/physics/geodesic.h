@@ -78,7 +78,8 @@ typedef struct {
  * caller turns C into optical depth and emission (it knows the gas: C times the gas-frame
  * photon energy times the absorption coefficient is dtau, Rybicki and Lightman 1979 eq. 1.29
  * in invariant form) and answers whether the ray is finished (transmittance negligible).
- * Steps are kept short enough in the slab (|dz| <= 0.4 H) for Simpson's rule on the Gaussian.
+ * Steps are kept short enough in the slab (|dz| <= 0.4 H) for Simpson's rule on the Gaussian
+ * (slab_layer.h, shared by the tracers).
  */
 typedef struct {
     double r;               /* radius at the step's midpoint, M */
@@ -101,9 +102,6 @@ typedef struct {
     double extent;          /* half-height of the resolved slab in H (values below 6 mean 6):
                                where the caller's absorption is negligible, sqrt(2 ln(tau/eps)) */
 } umb_layer;
-
-/* The resolved half-height of a layer, in units of its H: max(6, layer->extent). */
-double umb_layer_extent(const umb_layer *layer);
 
 /* Resets every field: unresolved, nothing met, rmin = the start radius 1/u0 (INFINITY for 0).
  * Shared by the tracers (Binet, closed form, seed, Kerr) so none leaves a field unset. */

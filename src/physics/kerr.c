@@ -41,6 +41,10 @@
 #include <math.h>
 #include <stddef.h>
 
+#include "physics/dopri5.h"
+#include "physics/hermite.h"
+#include "physics/slab_layer.h"
+
 #define NY 10     /* state components */
 #define NERR_PHI 9 /* error-controlled: u, u', n, n' and Phi; F (y[9]) never is */
 #define CAPTURE_EPS 1e-9 /* capture at r <= r+ (1 + CAPTURE_EPS) */
@@ -301,52 +305,22 @@ static inline void rhs(const kerr_ctx *k, const double *y, double *d, const int 
         d[9] = time_rate(k, y);
 }
 
+/* rhs as a dopri5.h derivative. */
+static inline void rhs_ode(const void *k, const double *y, double *d, int ny)
+{
+    rhs(k, y, d, ny);
+}
+
 /*
- * Dormand-Prince 5(4) step on the first ny components of the state, first-same-as-last:
- * k1 = f(y) is given, k7 = f(y5) is returned for the next step (Dormand and Prince 1980; tableau
- * as in Hairer, Norsett and Wanner, Solving ODEs I, table 5.2, the same as binet.h). Error norm
- * over the first nerr components: sqrt(mean((e_i / (tol + tol max(|y_i|, |y5_i|)))^2)) (Hairer
- * eq. 4.11). ny is a constant in each of the two instances below, so a trace without the time
- * runs the 9-component loops it always did (the 10th costs 4% in instructions otherwise).
+ * Dormand-Prince 5(4) step (dopri5.h) on the first ny components of the state, first-same-as-
+ * last (k1 = f(y) given, k7 = f(y5) returned), error norm over the first nerr with rtol = atol
+ * = tol. ny is a constant in each of the two instances below, so a trace without the time runs
+ * the 9-component loops it always did (the 10th costs 4% in instructions otherwise).
  */
 static inline double dopri5_n(const kerr_ctx *k, const double *y, const double *k1, double h,
                               double tol, int nerr, double *y5, double *k7, const int ny)
 {
-    double k2[NY], k3[NY], k4[NY], k5[NY], k6[NY], t[NY];
-    for (int i = 0; i < ny; i++)
-        t[i] = y[i] + h * (1.0 / 5.0) * k1[i];
-    rhs(k, t, k2, ny);
-    for (int i = 0; i < ny; i++)
-        t[i] = y[i] + h * (3.0 / 40.0 * k1[i] + 9.0 / 40.0 * k2[i]);
-    rhs(k, t, k3, ny);
-    for (int i = 0; i < ny; i++)
-        t[i] = y[i] + h * (44.0 / 45.0 * k1[i] - 56.0 / 15.0 * k2[i] + 32.0 / 9.0 * k3[i]);
-    rhs(k, t, k4, ny);
-    for (int i = 0; i < ny; i++)
-        t[i] = y[i] + h * (19372.0 / 6561.0 * k1[i] - 25360.0 / 2187.0 * k2[i] +
-                           64448.0 / 6561.0 * k3[i] - 212.0 / 729.0 * k4[i]);
-    rhs(k, t, k5, ny);
-    for (int i = 0; i < ny; i++)
-        t[i] = y[i] + h * (9017.0 / 3168.0 * k1[i] - 355.0 / 33.0 * k2[i] +
-                           46732.0 / 5247.0 * k3[i] + 49.0 / 176.0 * k4[i] -
-                           5103.0 / 18656.0 * k5[i]);
-    rhs(k, t, k6, ny);
-    for (int i = 0; i < ny; i++)
-        y5[i] = y[i] + h * (35.0 / 384.0 * k1[i] + 500.0 / 1113.0 * k3[i] + 125.0 / 192.0 * k4[i] -
-                            2187.0 / 6784.0 * k5[i] + 11.0 / 84.0 * k6[i]);
-    rhs(k, y5, k7, ny);
-    double sum = 0.0;
-    for (int i = 0; i < nerr; i++) {
-        /* e = b5 - b4: the difference of the fifth- and embedded fourth-order weights */
-        const double e = h * (71.0 / 57600.0 * k1[i] - 71.0 / 16695.0 * k3[i] +
-                              71.0 / 1920.0 * k4[i] - 17253.0 / 339200.0 * k5[i] +
-                              22.0 / 525.0 * k6[i] - 1.0 / 40.0 * k7[i]);
-        const double ay = fabs(y[i]), a5 = fabs(y5[i]);
-        const double s = tol + tol * (ay > a5 ? ay : a5); /* not fmax: a libm call here */
-        sum += (e / s) * (e / s);
-    }
-    const double err = sqrt(sum / nerr);
-    return isfinite(err) ? err : INFINITY;
+    return umb_dopri5_step(rhs_ode, k, ny, nerr, y, k1, h, tol, tol, y5, k7);
 }
 
 static double dopri5_untimed(const kerr_ctx *k, const double *y, const double *k1, double h,
@@ -368,23 +342,8 @@ static double dopri5(const kerr_ctx *k, const double *y, const double *k1, doubl
                     : dopri5_untimed(k, y, k1, h, tol, nerr, y5, k7);
 }
 
-/* Root in (0, 1] of the cubic Hermite interpolant with values g0, g1 and derivatives d0, d1
- * (per unit fraction of the step) at the ends, s g > 0 before the event and s g1 <= 0: the first
- * estimate of an event inside an accepted step, refined afterwards on the real solution. */
-static double hermite_root(double s, double g0, double d0, double g1, double d1)
-{
-    double lo = 0.0, hi = 1.0;
-    for (int it = 0; it < 40; it++) {
-        const double t = 0.5 * (lo + hi), t2 = t * t, t3 = t2 * t;
-        const double p = (2.0 * t3 - 3.0 * t2 + 1.0) * g0 + (t3 - 2.0 * t2 + t) * d0 +
-                         (-2.0 * t3 + 3.0 * t2) * g1 + (t3 - t2) * d1;
-        if (s * p > 0.0)
-            lo = t;
-        else
-            hi = t;
-    }
-    return hi;
-}
+/* Bisections of the first estimate of an event inside an accepted step (hermite.h). */
+#define EVENT_BITS 40
 
 /* Does U stay positive on (lo, hi]? U' = u q(u) with q quadratic, so the interior minima of U
  * are among u = 0 and the roots of q, and the test is exact. */
@@ -474,16 +433,12 @@ static double layer_density(const kerr_ctx *k, const umb_trace_opts *opts, doubl
     const double r = 1.0 / u;
     if (r < opts->r_in || r > opts->r_out)
         return 0.0;
-    const double x = nz * r / H;
-    return exp(-0.5 * x * x) * (r * r + k->a2 * nz * nz);
+    return umb_slab_gauss(nz * r, H) * (r * r + k->a2 * nz * nz);
 }
 
-/* As in geodesic.c (layer_step_cap there, X = umb_layer_extent): n_z moves at most at
- * |n'| <= omega_n, so the step may not bring it into the slab's zone |n_z| < X H / r_in faster
- * than that; in the zone |dz| <= 0.4 H per step while |z| < X H (dz/dsigma = n_z' r + n_z
- * dr/dsigma, dr/dsigma = -u' r^2), else a stop about X H short, and inside the slab the radial
- * edges landed on; no cap inward inside r_in on a ray already bound for the horizon, or outward
- * beyond r_out. */
+/* The largest step near the slab (slab_layer.h): z = r n_z, n_z moves at most at |n'| <=
+ * omega_n, dr/dsigma = -u' r^2; no cap inward inside r_in on a ray already bound for the
+ * horizon, or outward beyond r_out. */
 static double layer_step_cap(const kerr_ctx *k, const umb_trace_opts *opts,
                              const umb_layer *layer, double omega_n, double u_plus,
                              const double *y)
@@ -491,49 +446,12 @@ static double layer_step_cap(const kerr_ctx *k, const umb_trace_opts *opts,
     const double u = y[0];
     if (!(u > 0.0))
         return INFINITY;
-    const double r = 1.0 / u, H = layer->thickness, X = umb_layer_extent(layer);
+    const double r = 1.0 / u;
     if (r > opts->r_out && y[1] < 0.0)
         return INFINITY;
     if (r < opts->r_in && y[1] > 0.0 && pot_positive(k, u, u_plus))
         return INFINITY;
-    const double zone = X * H / opts->r_in;
-    if (fabs(y[4]) > zone)
-        return fmax(fabs(y[4]) - zone, 0.1 * zone) / omega_n;
-    const double z = y[4] * r, dr = -y[1] * r * r;
-    const double rate = fmax(fabs(y[7] * r + y[4] * dr), fabs(y[7]) * r);
-    if (fabs(z) >= X * H)
-        return rate > 0.0 ? fmax(0.4 * H, fabs(z) - X * H) / rate : INFINITY;
-    double cap = INFINITY;
-    const double edges[2] = {opts->r_in, opts->r_out};
-    for (int e = 0; e < 2; e++)
-        if ((edges[e] - r) * dr > 0.0)
-            cap = fmin(cap, (fabs(edges[e] - r) + 1e-3 * H) / fabs(dr));
-    return rate > 0.0 ? fmin(cap, 0.4 * H / rate) : cap;
-}
-
-/* Fraction of the step (y -> y1 over h) at which the ray meets r_in or r_out inside the slab
- * (|z| < X H at either end), from the cubic Hermite interpolant of u, or 1 if none; a step
- * starting or ending within 1e-5 H of the edge is on it (as geodesic.c). */
-static double layer_edge_fraction(const umb_trace_opts *opts, const umb_layer *layer,
-                                  const double *y, const double *y1, double h)
-{
-    if (!(y[0] > 0.0 && y1[0] > 0.0))
-        return 1.0;
-    const double H = layer->thickness, X = umb_layer_extent(layer);
-    if (!(fabs(y[4] / y[0]) < X * H || fabs(y1[4] / y1[0]) < X * H))
-        return 1.0;
-    const double r0 = 1.0 / y[0], r1 = 1.0 / y1[0], edges[2] = {opts->r_in, opts->r_out};
-    double best = 1.0;
-    for (int e = 0; e < 2; e++) {
-        const double re = edges[e], ue = 1.0 / re;
-        if (!((r0 - re) * (r1 - re) < 0.0) || fabs(r0 - re) <= 1e-5 * H ||
-            fabs(r1 - re) <= 1e-5 * H)
-            continue;
-        const double g0 = y[0] - ue;
-        best = fmin(best, hermite_root(g0 > 0.0 ? 1.0 : -1.0, g0, h * y[1], y1[0] - ue,
-                                       h * y1[1]));
-    }
-    return best;
+    return umb_slab_step_cap(layer, opts, r, y[4], y[7], -y[1] * r * r, omega_n);
 }
 
 void umb_kerr_trace(const umb_kerr_ray *ray, const umb_trace_opts *opts, umb_trace_result *res,
@@ -628,13 +546,14 @@ void umb_kerr_trace_layer(const umb_kerr_ray *ray, const umb_trace_opts *opts,
         double y1[NY], k7[NY];
         res->steps++;
         const double err = dopri5(&k, y, k1, ht, tol, nerr, y1, k7);
-        if (!(err <= 1.0)) { /* reject: shrink, at most by 5x (Hairer's safety factors) */
-            h = ht * (isfinite(err) ? fmax(0.2, 0.9 * pow(err, -0.2)) : 0.2);
+        if (!umb_dopri5_accepted(err)) { /* reject: shrink, at most by 5x */
+            h = ht * umb_dopri5_factor(err);
             continue;
         }
-        double h_next = ht * fmin(5.0, fmax(0.2, 0.9 * pow(fmax(err, 1e-300), -0.2)));
+        double h_next = ht * umb_dopri5_factor(err);
         if (layer) { /* a slab edge inside the step: retry ending on it (geodesic.c) */
-            const double f = layer_edge_fraction(opts, layer, y, y1, ht);
+            const double f = umb_slab_edge_fraction(layer, opts, ht, y[0], y[1], y[4], y1[0],
+                                                    y1[1], y1[4], UMB_SLAB_EDGE_BITS_KERR);
             if (f < 1.0) {
                 h = f * ht;
                 continue;
@@ -646,16 +565,16 @@ void umb_kerr_trace_layer(const umb_kerr_ray *ray, const umb_trace_opts *opts,
         double t_ev = 2.0;
         if (zsign != 0 && zsign * y1[4] < 0.0) {
             ev = EV_CROSS;
-            t_ev = hermite_root(zsign, y[4], ht * y[7], y1[4], ht * y1[7]);
+            t_ev = umb_hermite_root(zsign, ht, y[4], y[7], y1[4], y1[7], EVENT_BITS);
         }
         if (y1[0] <= 0.0) {
-            const double t = hermite_root(1.0, y[0], ht * y[1], y1[0], ht * y1[1]);
+            const double t = umb_hermite_root(1.0, ht, y[0], y[1], y1[0], y1[1], EVENT_BITS);
             if (t < t_ev)
                 ev = EV_ESCAPE, t_ev = t;
         }
         if (y1[0] >= u_cap) {
-            const double t =
-                hermite_root(-1.0, y[0] - u_cap, ht * y[1], y1[0] - u_cap, ht * y1[1]);
+            const double t = umb_hermite_root(-1.0, ht, y[0] - u_cap, y[1], y1[0] - u_cap, y1[1],
+                                              EVENT_BITS);
             if (t < t_ev)
                 ev = EV_CAPTURE, t_ev = t;
         }
@@ -701,12 +620,11 @@ void umb_kerr_trace_layer(const umb_kerr_ray *ray, const umb_trace_opts *opts,
             /* Simpson's rule over the step, the midpoint from the cubic Hermite interpolant */
             double ym[NY - 1];
             for (int i = 0; i < NY - 1; i++)
-                ym[i] = 0.5 * (y[i] + y1[i]) + hs * (k1[i] - k7[i]) / 8.0;
+                ym[i] = umb_hermite_mid(hs, y[i], k1[i], y1[i], k7[i]);
             const double H = layer->thickness;
-            const double col = hs / 6.0 *
-                               (layer_density(&k, opts, H, y[0], y[4]) +
-                                4.0 * layer_density(&k, opts, H, ym[0], ym[4]) +
-                                layer_density(&k, opts, H, y1[0], y1[4]));
+            const double col = umb_slab_simpson(hs, layer_density(&k, opts, H, y[0], y[4]),
+                                                layer_density(&k, opts, H, ym[0], ym[4]),
+                                                layer_density(&k, opts, H, y1[0], y1[4]));
             if (col > 0.0) {
                 umb_layer_segment seg;
                 const double c = cos(ym[8]), sn = sin(ym[8]);
@@ -726,13 +644,7 @@ void umb_kerr_trace_layer(const umb_kerr_ray *ray, const umb_trace_opts *opts,
                     seg.time_valid = isfinite(seg.t_ends[0]) && isfinite(seg.t_ends[1]);
                 }
                 seg.t_emit = seg.time_valid ? 0.5 * (seg.t_ends[0] + seg.t_ends[1]) : 0.0;
-                if (layer->segment(layer->ctx, &seg)) {
-                    res->hit = UMB_HIT_DISK;
-                    res->r_hit = seg.r;
-                    res->outgoing_at_hit = seg.outgoing;
-                    res->hit_azimuth = seg.azimuth;
-                    res->t_emit = seg.t_emit;
-                    res->time_valid = seg.time_valid;
+                if (umb_slab_report(layer, &seg, res)) {
                     r_end = fmin(seg.r, 1.0 / y1[0]);
                     sigma += 0.5 * hs;
                     break;
