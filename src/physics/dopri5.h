@@ -19,7 +19,8 @@
 typedef void (*umb_ode_rhs)(const void *ctx, const double *y, double *d, int n);
 
 /*
- * One step of length h from y (k1 = f(y)) on the first n components (n <= UMB_DOPRI5_MAX_DIM);
+ * One step of length h from y (k1 = f(y)) on the first n components (n <= UMB_DOPRI5_MAX_DIM, a
+ * constant at each call site: then the loops unroll, and the compiler sees every stage written);
  * the fifth-order solution into y5 and f(y5) into k7. Returns the scaled error norm over the
  * first nerr components, sqrt(mean((e_i / (atol + rtol max(|y_i|, |y5_i|)))^2)) (Hairer eq.
  * 4.11; e = the difference of the fifth- and embedded fourth-order solutions), INFINITY if it
