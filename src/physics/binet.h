@@ -42,7 +42,7 @@ static inline umb_binet_state umb_rk4_step(umb_binet_state y, double h)
 }
 
 /* The same system as a dopri5.h derivative, y = (u, w). */
-static inline void umb_binet_deriv(const void *ctx, const double *y, double *d, int n)
+UMB_DOPRI5_INLINE void umb_binet_deriv(const void *ctx, const double *y, double *d, int n)
 {
     (void)ctx;
     (void)n;

@@ -15,6 +15,15 @@
 
 #define UMB_DOPRI5_MAX_DIM 16
 
+/* The step and the callbacks handed to it are inlined outright: the callback only becomes a
+ * direct call once the step is inlined, too late for the compiler's own choice (Kerr: 6% more
+ * instructions with an outlined derivative). */
+#if defined(__GNUC__)
+#define UMB_DOPRI5_INLINE static inline __attribute__((always_inline))
+#else
+#define UMB_DOPRI5_INLINE static inline
+#endif
+
 /* dy/dx of the first n components of y, into d. */
 typedef void (*umb_ode_rhs)(const void *ctx, const double *y, double *d, int n);
 
@@ -26,9 +35,10 @@ typedef void (*umb_ode_rhs)(const void *ctx, const double *y, double *d, int n);
  * 4.11; e = the difference of the fifth- and embedded fourth-order solutions), INFINITY if it
  * is not finite.
  */
-static inline double umb_dopri5_step(umb_ode_rhs f, const void *ctx, const int n, const int nerr,
-                                     const double *y, const double *k1, double h, double rtol,
-                                     double atol, double *y5, double *k7)
+UMB_DOPRI5_INLINE double umb_dopri5_step(umb_ode_rhs f, const void *ctx, const int n,
+                                        const int nerr,
+                                        const double *y, const double *k1, double h,
+                                        double rtol, double atol, double *y5, double *k7)
 {
     double k2[UMB_DOPRI5_MAX_DIM], k3[UMB_DOPRI5_MAX_DIM], k4[UMB_DOPRI5_MAX_DIM],
         k5[UMB_DOPRI5_MAX_DIM], k6[UMB_DOPRI5_MAX_DIM], t[UMB_DOPRI5_MAX_DIM];

@@ -251,7 +251,7 @@ static double pot_du(const kerr_ctx *k, double u)
 }
 
 /* dF/dsigma, the rate of the regularised time (see the top of the file). */
-static double time_rate(const kerr_ctx *k, const double *y)
+UMB_DOPRI5_INLINE double time_rate(const kerr_ctx *k, const double *y)
 {
     const double u = y[0], w = k->tsgn * y[1], p = k->e + k->c * u * u;
     const double s2 = 1.0 + k->a2 * u * u;
@@ -281,7 +281,7 @@ static double tortoise(const kerr_ctx *k, double r)
 }
 
 /* The derivatives of the first ny components (ny = NY with the time, NY - 1 without). */
-static inline void rhs(const kerr_ctx *k, const double *y, double *d, const int ny)
+UMB_DOPRI5_INLINE void rhs(const kerr_ctx *k, const double *y, double *d, const int ny)
 {
     const double u = y[0];
     d[0] = y[1];
@@ -306,7 +306,7 @@ static inline void rhs(const kerr_ctx *k, const double *y, double *d, const int 
 }
 
 /* rhs as a dopri5.h derivative. */
-static inline void rhs_ode(const void *k, const double *y, double *d, int ny)
+UMB_DOPRI5_INLINE void rhs_ode(const void *k, const double *y, double *d, int ny)
 {
     rhs(k, y, d, ny);
 }

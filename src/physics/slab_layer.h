@@ -5,7 +5,8 @@
  *
  * Each tracer describes its ray to these helpers by the same few numbers at a point: r, the
  * height over radius zc = z/r = cos(theta) and its rate dzc, dr (both per unit of the tracer's
- * own parameter), and a bound on |dzc| along the whole ray. The measure of the column (the
+ * own parameter), and a bound on |dzc| along the whole ray. Inline: they run at every step
+ * near the slab. The measure of the column (the
  * affine parameter per unit of the tracer's parameter) stays with the tracer.
  */
 #ifndef UMBRA_SLAB_LAYER_H
@@ -14,13 +15,17 @@
 #include <math.h>
 
 #include "physics/geodesic.h"
+#include "physics/hermite.h"
 
 /* Bisections of the edge landing (umb_slab_edge_fraction) in each tracer. */
 #define UMB_SLAB_EDGE_BITS_BINET 50
 #define UMB_SLAB_EDGE_BITS_KERR 40
 
 /* The resolved half-height of a layer, in units of its H: max(6, layer->extent). */
-double umb_layer_extent(const umb_layer *layer);
+static inline double umb_layer_extent(const umb_layer *layer)
+{
+    return layer->extent > 6.0 ? layer->extent : 6.0;
+}
 
 /*
  * The largest step from a point that keeps Simpson's rule on the slab accurate, with
@@ -34,8 +39,24 @@ double umb_layer_extent(const umb_layer *layer);
  * The tracer answers first where no slab can be met (no cap): u <= 0, outward beyond r_out,
  * inward inside r_in on a ray bound for the horizon.
  */
-double umb_slab_step_cap(const umb_layer *layer, const umb_trace_opts *opts, double r, double zc,
-                         double dzc, double dr, double zc_rate);
+static inline double umb_slab_step_cap(const umb_layer *layer, const umb_trace_opts *opts,
+                                       double r, double zc, double dzc, double dr, double zc_rate)
+{
+    const double H = layer->thickness, X = umb_layer_extent(layer);
+    const double zone = X * H / opts->r_in;
+    if (fabs(zc) > zone)
+        return fmax(fabs(zc) - zone, 0.1 * zone) / zc_rate;
+    const double z = zc * r;
+    const double rate = fmax(fabs(dzc * r + zc * dr), fabs(dzc) * r); /* >= |dz/dparameter| */
+    if (fabs(z) >= X * H)
+        return rate > 0.0 ? fmax(0.4 * H, fabs(z) - X * H) / rate : INFINITY;
+    double cap = INFINITY;
+    const double edges[2] = {opts->r_in, opts->r_out};
+    for (int e = 0; e < 2; e++)
+        if ((edges[e] - r) * dr > 0.0)
+            cap = fmin(cap, (fabs(edges[e] - r) + 1e-3 * H) / fabs(dr));
+    return rate > 0.0 ? fmin(cap, 0.4 * H / rate) : cap;
+}
 
 /*
  * Fraction of the step (length h, from u0 to u1 with du/dparameter du0, du1 and heights zc0,
@@ -45,9 +66,27 @@ double umb_slab_step_cap(const umb_layer *layer, const umb_trace_opts *opts, dou
  * the tracer retries a step shorter than 1 ending on the edge, so that Simpson's rule never
  * sees the edge's step between its nodes.
  */
-double umb_slab_edge_fraction(const umb_layer *layer, const umb_trace_opts *opts, double h,
-                              double u0, double du0, double zc0, double u1, double du1,
-                              double zc1, int bits);
+static inline double umb_slab_edge_fraction(const umb_layer *layer, const umb_trace_opts *opts,
+                                            double h, double u0, double du0, double zc0, double u1,
+                                            double du1, double zc1, int bits)
+{
+    if (!(u0 > 0.0 && u1 > 0.0))
+        return 1.0;
+    const double H = layer->thickness, X = umb_layer_extent(layer);
+    if (!(fabs(zc0 / u0) < X * H || fabs(zc1 / u1) < X * H))
+        return 1.0;
+    const double r0 = 1.0 / u0, r1 = 1.0 / u1, edges[2] = {opts->r_in, opts->r_out};
+    double best = 1.0;
+    for (int e = 0; e < 2; e++) {
+        const double re = edges[e], ue = 1.0 / re;
+        if (!((r0 - re) * (r1 - re) < 0.0) || fabs(r0 - re) <= 1e-5 * H ||
+            fabs(r1 - re) <= 1e-5 * H)
+            continue;
+        const double g0 = u0 - ue;
+        best = fmin(best, umb_hermite_root(g0 > 0.0 ? 1.0 : -1.0, h, g0, du0, u1 - ue, du1, bits));
+    }
+    return best;
+}
 
 /* The slab's Gaussian exp(-z^2 / 2H^2) at height z. */
 static inline double umb_slab_gauss(double z, double H)
