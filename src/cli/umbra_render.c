@@ -115,6 +115,8 @@ static int write_stats(umb_outfile *out, const umb_scene *sc, const umb_image *i
     fprintf(f, "  \"steps_total\": %lld,\n", img->steps);
     fprintf(f, "  \"steps_mean\": %.4f,\n", img->rays ? (double)img->steps / img->rays : 0.0);
     fprintf(f, "  \"unresolved\": %lld,\n", img->unresolved);
+    /* analytic: Kerr rays the closed form does not cover, traced by dopri5 (render.h) */
+    fprintf(f, "  \"fallback\": %lld,\n", img->fallback);
     fprintf(f, "  \"beauty_saturated\": %lld,\n", img->saturated);
     fprintf(f, "  \"hits\": {\"sky\": %lld, \"disk\": %lld, \"horizon\": %lld, \"unresolved\": %lld},\n",
             img->hits[0], img->hits[1], img->hits[2], img->hits[3]);
@@ -348,11 +350,14 @@ static int render_one(const umb_scene *sc, const char *stats_path, int threads, 
     if (rc != 0) {
         fprintf(stderr, PROG ": %s\n", err);
     } else if (!quiet) {
+        char fb[64] = "";
+        if (sc->integrator.method == UMB_METHOD_ANALYTIC && sc->spacetime.spin != 0.0)
+            snprintf(fb, sizeof fb, " (%lld fallback to dopri5)", img.fallback);
         fprintf(stderr,
-                PROG ": %lld rays in %.3f s (%.3f Mrays/s, %d threads), %s, %.1f steps/ray, "
+                PROG ": %lld rays in %.3f s (%.3f Mrays/s, %d threads), %s%s, %.1f steps/ray, "
                 "%lld unresolved, conserved drift %.1e -> %s\n",
                 img.rays, img.seconds, img.seconds > 0 ? img.rays / img.seconds * 1e-6 : 0.0,
-                img.threads, umb_render_method_name(sc->integrator.method),
+                img.threads, umb_render_method_name(sc->integrator.method), fb,
                 img.rays ? (double)img.steps / img.rays : 0.0, img.unresolved, img.drift_max,
                 sc->output.path);
         if (img.saturated > 0)

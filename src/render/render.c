@@ -17,6 +17,7 @@
 #include "physics/disk.h"
 #include "physics/geodesic.h"
 #include "physics/kerr_disk.h"
+#include "physics/kerr_exact.h"
 #include "render/camera.h"
 #include "render/footprint.h"
 #include "render/sky.h"
@@ -68,14 +69,20 @@ typedef struct {
     double slab_extent;           /* resolved half-height in H: where tau_mid e^(-x^2/2) < 1e-8 */
 } render_ctx;
 
-/* Traces one camera ray: spin 0 takes the Schwarzschild path, so no scene pays for Kerr. */
-static void trace(const render_ctx *c, const umb_camera_ray *cr, const umb_trace_opts *o,
-                  umb_trace_result *res)
+/* Traces one camera ray: spin 0 takes the Schwarzschild path, so no scene pays for Kerr. A Kerr
+ * ray of the closed form that it does not cover (kerr_exact.h: E <= 0, |a| = 1, ...) is traced
+ * by dopri5 at o->tolerance instead. Returns 1 for such a fallback, else 0. */
+static int trace(const render_ctx *c, const umb_camera_ray *cr, const umb_trace_opts *o,
+                 umb_trace_result *res)
 {
-    if (c->cam.kerr)
-        umb_kerr_trace(&cr->kray, o, res, NULL);
-    else
+    if (!c->cam.kerr) {
         umb_trace(&cr->ray, o, res);
+        return 0;
+    }
+    if (o->method == UMB_INTEGRATOR_ANALYTIC && umb_kx_trace(&cr->kray, o, res, NULL) == 0)
+        return 0;
+    umb_kerr_trace(&cr->kray, o, res, NULL);
+    return o->method == UMB_INTEGRATOR_ANALYTIC;
 }
 
 /* g and delta of the disk hit, and the profile's emitted temperature there. */
@@ -258,19 +265,19 @@ static double sky_weight(const render_ctx *c, const umb_trace_result *res, doubl
  * integrated through, and res then describes its photosphere (tau = 1) when there is one.
  * The sky is not in rgba: *sky_w is the weight of the sky's radiance along res->dir (its
  * transmittance; 0 where the ray did not escape or there is no sky), for the caller to add
- * over the ray's beam. */
-static void render_ray(const render_ctx *c, const umb_camera_ray *cr, const umb_trace_opts *o,
-                       const spec_sink *spec, umb_trace_result *res, double rgba[4], double *g,
-                       double *delta, double *sky_w)
+ * over the ray's beam. Returns 1 if the ray fell back from the closed form to dopri5 (trace). */
+static int render_ray(const render_ctx *c, const umb_camera_ray *cr, const umb_trace_opts *o,
+                      const spec_sink *spec, umb_trace_result *res, double rgba[4], double *g,
+                      double *delta, double *sky_w)
 {
     if (!c->thick) {
         double t_obs;
-        trace(c, cr, o, res);
+        const int fell_back = trace(c, cr, o, res);
         shade(c, cr, res, rgba, g, delta, &t_obs);
         *sky_w = sky_weight(c, res, 1.0);
         if (spec && spec->img)
             add_spectrum(c, spec->img, spec->i, spec->npix, t_obs, spec->w);
-        return;
+        return fell_back;
     }
     slab L;
     memset(&L, 0, sizeof L);
@@ -302,11 +309,13 @@ static void render_ray(const render_ctx *c, const umb_camera_ray *cr, const umb_
         *g = L.ph_g;
         *delta = L.ph_delta;
     }
+    return 0;
 }
 
 /* Work and outcome counts of a set of rays (per thread, merged at the end). */
 typedef struct {
     long long rays, steps, unresolved, hits[4];
+    long long fallback;           /* rays the closed form handed to dopri5 (trace) */
     long long saturated;          /* beauty values beyond the float range */
     double drift_max;
     long long beam_rays;          /* finite-difference rays of sky footprints */
@@ -524,17 +533,12 @@ static void estimate_error(const render_ctx *c, umb_image *img, double *diff)
      * never below what double precision reaches (UMB_TOLERANCE_MIN). */
     const double tight =
         fmax(UMB_TOLERANCE_MIN, fmin(1e-13, 0.01 * c->centre_opts.tolerance));
-    if (c->cam.kerr || c->thick || ref.method == UMB_INTEGRATOR_ANALYTIC) {
-        ref.method = UMB_INTEGRATOR_DOPRI5;
-        ref.tolerance = tight;
-        snprintf(e->reference, sizeof e->reference, "dopri5 %.0e", tight);
-    } else {
-        ref.method = UMB_INTEGRATOR_ANALYTIC;
-        snprintf(e->reference, sizeof e->reference, "analytic");
-    }
-    long long mismatch = 0, incomplete = 0;
+    const int exact = !c->thick && ref.method != UMB_INTEGRATOR_ANALYTIC;
+    ref.method = exact ? UMB_INTEGRATOR_ANALYTIC : UMB_INTEGRATOR_DOPRI5;
+    ref.tolerance = tight; /* dopri5's, and the closed form's Kerr fallbacks' (trace) */
+    long long mismatch = 0, incomplete = 0, fallback = 0;
     /* The sample depends only on k, so the estimate is the same for any thread count. */
-#pragma omp parallel for schedule(dynamic, 16) reduction(+ : mismatch, incomplete)
+#pragma omp parallel for schedule(dynamic, 16) reduction(+ : mismatch, incomplete, fallback)
     for (size_t k = 0; k < n; k++) {
         const size_t i = n == npix ? k : (size_t)(splitmix64(0x756D627261ull + k) % npix);
         umb_camera_ray cr;
@@ -551,7 +555,7 @@ static void estimate_error(const render_ctx *c, umb_image *img, double *diff)
             fmin((double)UMB_ESTIMATE_STEP_FACTOR * (double)r0.steps + UMB_ESTIMATE_STEP_BASE,
                  (double)UMB_ESTIMATE_STEP_FACTOR * (double)c->centre_opts.max_steps);
         rk.max_steps = budget < (double)LONG_MAX ? (long)budget : LONG_MAX;
-        render_ray(c, &cr, &rk, NULL, &r1, rgba, &g1, &d1, &sky_w);
+        fallback += render_ray(c, &cr, &rk, NULL, &r1, rgba, &g1, &d1, &sky_w);
         if (r1.hit == UMB_HIT_UNRESOLVED && r1.steps >= rk.max_steps) {
             incomplete++;
             for (int ch = 0; ch < UMB_CH_COUNT; ch++)
@@ -573,6 +577,14 @@ static void estimate_error(const render_ctx *c, umb_image *img, double *diff)
         if (!(r0.hit == UMB_HIT_DISK && r0.time_valid && r1.time_valid))
             diff[UMB_CH_TIME * n + k] = NAN;
     }
+    /* Named for what it was: the closed form, or dopri5 where it was not (a soft disk, a
+     * closed-form render, Kerr rays the closed form does not cover: "analytic+dopri5"). */
+    if (!exact || fallback == (long long)n)
+        snprintf(e->reference, sizeof e->reference, "dopri5 %.0e", tight);
+    else if (fallback)
+        snprintf(e->reference, sizeof e->reference, "analytic+dopri5 %.0e", tight);
+    else
+        snprintf(e->reference, sizeof e->reference, "analytic");
     e->class_mismatch = mismatch;
     e->incomplete = incomplete;
     e->pixels = (int)n;
@@ -898,7 +910,8 @@ int umb_render(const umb_scene *sc, int threads, umb_image *img, umb_progress_fn
                 if (centre_for_aovs || centre_is_beauty) {
                     const spec_sink sp = {centre_is_beauty ? img : NULL, i, npix, 1.0};
                     umb_camera_generate(&c.cam, x + 0.5, y + 0.5, &cr);
-                    render_ray(&c, &cr, &c.centre_opts, &sp, &res, rgba, &g, &delta, &sky_w);
+                    mine.fallback +=
+                        render_ray(&c, &cr, &c.centre_opts, &sp, &res, rgba, &g, &delta, &sky_w);
                     count_ray(&mine, &res);
                     if (centre_for_aovs)
                         store_aovs(&c, img, i, &cr, &res, g, delta);
@@ -925,8 +938,8 @@ int umb_render(const umb_scene *sc, int threads, umb_image *img, umb_progress_fn
                             const double sy = fmod((s + 0.5) * UMB_FOOTPRINT_PHI, 1.0);
                             const spec_sink sp = {img, i, npix, 1.0 / N};
                             umb_camera_generate(&c.cam, x + sx, y + sy, &cr);
-                            render_ray(&c, &cr, &c.beauty_opts, &sp, &res, rgba, &g, &delta,
-                                       &sky_w);
+                            mine.fallback += render_ray(&c, &cr, &c.beauty_opts, &sp, &res,
+                                                        rgba, &g, &delta, &sky_w);
                             count_ray(&mine, &res);
                             for (int k = 0; k < 4; k++)
                                 acc[k] += rgba[k] / N;
@@ -957,6 +970,7 @@ int umb_render(const umb_scene *sc, int threads, umb_image *img, umb_progress_fn
             total.rays += mine.rays;
             total.steps += mine.steps;
             total.unresolved += mine.unresolved;
+            total.fallback += mine.fallback;
             total.saturated += mine.saturated;
             for (int k = 0; k < 4; k++)
                 total.hits[k] += mine.hits[k];
@@ -970,6 +984,7 @@ int umb_render(const umb_scene *sc, int threads, umb_image *img, umb_progress_fn
     img->rays = total.rays;
     img->steps = total.steps;
     img->unresolved = total.unresolved;
+    img->fallback = total.fallback;
     img->saturated = total.saturated;
     for (int k = 0; k < 4; k++)
         img->hits[k] = total.hits[k];

@@ -52,6 +52,8 @@ typedef struct {
     long long rays;               /* geodesics traced */
     long long steps;              /* integrator steps, all rays */
     long long unresolved;         /* rays that hit the step cap */
+    long long fallback;           /* Kerr rays of an analytic render that the closed form does
+                                     not cover (kerr_exact.h), traced by dopri5 instead */
     long long saturated;          /* beauty values clamped at the float32 range (see render.c) */
     long long hits[4];            /* all traced rays by how they ended (umb_hit) */
     double drift_max;             /* largest |conserved-quantity error| of any ray */

@@ -63,7 +63,7 @@ typedef struct {
 static const char *const bool_words[] = {"false", "true", NULL};
 static const char *const model_words[] = {"pinhole", "distant", NULL};
 static const char *const profile_words[] = {"novikov-thorne", "shakura-sunyaev", NULL};
-static const char *const method_words[] = {"dopri5", "rk4", "seed", "analytic", NULL};
+static const char *const method_words[] = {"dopri5", "rk4", "seed", "analytic", "auto", NULL};
 static const char *const compression_words[] = {"zip", "zips", "piz", "rle", "none", NULL};
 static const char *const sky_words[] = {"none", "starfield", "map", NULL};
 static const char *const isco_word[] = {"isco", NULL};
@@ -72,7 +72,8 @@ static const char *const auto_word[] = {"auto", NULL};
 /* The word lists above are indexed by enum value. */
 _Static_assert(UMB_CAMERA_DISTANT == 1, "model_words order");
 _Static_assert(UMB_PROFILE_SHAKURA_SUNYAEV == 1, "profile_words order");
-_Static_assert(UMB_METHOD_RK4 == 1 && UMB_METHOD_SEED == 2 && UMB_METHOD_ANALYTIC == 3,
+_Static_assert(UMB_METHOD_RK4 == 1 && UMB_METHOD_SEED == 2 && UMB_METHOD_ANALYTIC == 3 &&
+                   UMB_METHOD_AUTO == 4,
                "method_words order");
 _Static_assert(UMB_COMPRESSION_ZIPS == 1 && UMB_COMPRESSION_PIZ == 2 &&
                UMB_COMPRESSION_RLE == 3 && UMB_COMPRESSION_NONE == 4, "compression_words order");
@@ -158,10 +159,12 @@ static const key_spec schema[] = {
                 "only with disk.thickness > 0)",
      .bounds = LO_EXC | HI_INC, .lo = 0, .hi = 1e12, AT(disk.opacity)},
 
-    {.key = "integrator.method", .type = T_ENUM, .def = "dopri5", .words = method_words,
+    {.key = "integrator.method", .type = T_ENUM, .def = "auto", .words = method_words,
      .meaning = "geodesic integrator: dopri5 adaptive Dormand-Prince 5(4), rk4 fixed step "
-                "(integrator.step), seed (the original design's 125-step semi-implicit Euler, "
-                "the baseline), or analytic (closed-form Schwarzschild orbit)",
+                "(integrator.step; spin 0), seed (the original design's 125-step "
+                "semi-implicit Euler, the baseline; spin 0), analytic (the closed-form orbit, "
+                "Schwarzschild or Kerr; a Kerr ray it does not cover is traced by dopri5 and "
+                "counted as a fallback), or auto (analytic, or dopri5 with a soft disk)",
      AT(integrator.method)},
     {.key = "integrator.tolerance", .type = T_FLOAT, .def = "1e-11",
      .allowed = "1e-15 to 0.1 (smaller is below the rounding of a step in double "
@@ -775,12 +778,13 @@ static int check_supported(const ctx *c, const umb_scene *s, const umb_ynode *co
         return failat(c, n ? n->origin : ORIGIN_DEFAULT, n ? n->line : 0,
                       "sky.model: map needs sky.map (allowed: the path of a lat-long OpenEXR)");
     }
-    /* The Binet-form methods (rk4, seed, analytic) are Schwarzschild's orbit equation. */
-    if (s->spacetime.spin != 0.0 && s->integrator.method != UMB_METHOD_DOPRI5) {
+    /* The Binet-form steppers (rk4, seed) are Schwarzschild's orbit equation. */
+    if (s->spacetime.spin != 0.0 &&
+        (s->integrator.method == UMB_METHOD_RK4 || s->integrator.method == UMB_METHOD_SEED)) {
         const umb_ynode *n = found[key_index("integrator.method")];
         return failat(c, n ? n->origin : ORIGIN_DEFAULT, n ? n->line : 0,
                       "integrator.method: %s works for spin 0 only (allowed with spin %s: "
-                      "dopri5)",
+                      "dopri5, analytic or auto)",
                       method_words[s->integrator.method],
                       fmt_double(s->spacetime.spin, v, sizeof v));
     }
@@ -794,6 +798,16 @@ static int check_supported(const ctx *c, const umb_scene *s, const umb_ynode *co
                       method_words[s->integrator.method],
                       fmt_double(s->disk.thickness, v, sizeof v));
     }
+    return 0;
+}
+
+/* integrator.method auto: the closed form wherever it renders the scene, which is everywhere
+ * but the soft disk (its slab is integrated along steps). Returns 0. */
+static int resolve_method(umb_scene *s)
+{
+    if (s->integrator.method == UMB_METHOD_AUTO)
+        s->integrator.method = s->disk.enabled && s->disk.thickness > 0.0 ? UMB_METHOD_DOPRI5
+                                                                           : UMB_METHOD_ANALYTIC;
     return 0;
 }
 
@@ -1071,7 +1085,8 @@ static int load_text(const char *text, size_t len, const char *name, const char 
         nsets = 0;
     int rc = parse_file(&c, text, len, &root) || check_root(&c, &root) ||
              apply_sets(&c, nsets, &root) || collect(&c, root, found) ||
-             convert_all(&c, found, &s) || check_supported(&c, &s, found);
+             convert_all(&c, found, &s) || resolve_method(&s) ||
+             check_supported(&c, &s, found);
     if (!rc) {
         resolve(&s);
         rc = check_disk(&c, &s, found) || check_spectral(&c, &s, found);

@@ -13,7 +13,10 @@
 #include <stdio.h>
 
 typedef enum { UMB_CAMERA_PINHOLE, UMB_CAMERA_DISTANT } umb_camera_model;
-typedef enum { UMB_METHOD_DOPRI5, UMB_METHOD_RK4, UMB_METHOD_SEED, UMB_METHOD_ANALYTIC } umb_method;
+/* UMB_METHOD_AUTO is only a key value: a loaded scene holds the method it resolved to. */
+typedef enum {
+    UMB_METHOD_DOPRI5, UMB_METHOD_RK4, UMB_METHOD_SEED, UMB_METHOD_ANALYTIC, UMB_METHOD_AUTO
+} umb_method;
 typedef enum { UMB_PROFILE_NOVIKOV_THORNE, UMB_PROFILE_SHAKURA_SUNYAEV } umb_profile;
 typedef enum { UMB_SKYMODEL_NONE, UMB_SKYMODEL_STARFIELD, UMB_SKYMODEL_MAP } umb_sky_kind;
 typedef enum {
