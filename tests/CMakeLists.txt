@@ -73,3 +73,4 @@ if(UMBRA_FUZZ_CC)
 endif()
 
 set_tests_properties(test_elliptic test_kerr_exact PROPERTIES LABELS "kerr;unit")
+set_tests_properties(test_kerr_analytic_render PROPERTIES LABELS "kerr;unit")

@@ -23,7 +23,8 @@ for a in chromaticities umbra:scene umbra:version umbra:integrator umbra:toleran
 done
 echo "$attrs" | grep "^chromaticities" | grep -q "0.713 0.293 0.165 0.83 0.128 0.044 0.32168 0.33767" \
   && pass "ACEScg chromaticities" || fail "chromaticities: $(echo "$attrs" | grep ^chromaticities)"
-[ "$("$UMBRA_EXRCHECK" "$out" --attr umbra:integrator)" = dopri5 ] && pass "integrator attr" || fail "integrator attr"
+# integrator.method auto: the closed form for a thin disk
+[ "$("$UMBRA_EXRCHECK" "$out" --attr umbra:integrator)" = analytic ] && pass "integrator attr" || fail "integrator attr"
 # the resolved scene in the header reproduces the render's keys
 "$UMBRA_EXRCHECK" "$out" --attr umbra:scene | sed 's/\\n/\n/g' > "$T/resolved.yaml"
 grep -q "inclination: 80" "$T/resolved.yaml" && grep -q "inner: isco" "$T/resolved.yaml" \

@@ -359,7 +359,8 @@ static void test_sky(void)
     /* sky.model: none does no sky work: with a starfield the escaping beauty rays are followed to
      * infinity (more steps) and light up; without, they stop early and stay black. */
     const char *pin = "camera: {model: pinhole, distance: 40, fov: 60, inclination: 80}\n"
-                      "image: {width: 64, height: 36}\noutput: {aovs: []}\n";
+                      "image: {width: 64, height: 36}\noutput: {aovs: []}\n"
+                      "integrator: {method: dopri5}\n"; /* a stepper's work shows it */
     const char *star[] = {"sky.model=starfield", "sky.density=1e5", "sky.exposure=45"};
     umb_scene sa, sb;
     umb_image ia, ib;

@@ -146,7 +146,7 @@ static void check_defaults(const umb_scene *s)
     CHECK_DBL(s->disk.outer, 20);
     CHECK_DBL(s->disk.temperature, 10000);
     CHECK_INT(s->disk.profile, UMB_PROFILE_NOVIKOV_THORNE);
-    CHECK_INT(s->integrator.method, UMB_METHOD_DOPRI5);
+    CHECK_INT(s->integrator.method, UMB_METHOD_ANALYTIC); /* auto: the closed form */
     CHECK_DBL(s->integrator.tolerance, 1e-11);
     CHECK_DBL(s->integrator.step, 0.02);
     CHECK_INT(s->integrator.max_steps, 100000);
@@ -395,10 +395,10 @@ static void test_range_errors(void)
     EXPECT_MSG("", SETS("camera.fov=200"),
                "--set camera.fov=200: camera.fov: 200 is out of range "
                "(allowed: 0 < fov < 180 degrees)");
-    /* Kerr: spin in [-1, 1]; radii outside its horizon; only dopri5 handles it */
+    /* Kerr: spin in [-1, 1]; radii outside its horizon; dopri5 and the closed form handle it */
     EXPECT_MSG("spacetime:\n  spin: 0.5\nintegrator:\n  method: rk4\n", NOSETS,
                "config/scenes/x.yaml:4: integrator.method: rk4 works for spin 0 only "
-               "(allowed with spin 0.5: dopri5)");
+               "(allowed with spin 0.5: dopri5, analytic or auto)");
     EXPECT_ERR("spacetime:\n  spin: 0.9\ncamera:\n  distance: 1.3\n", NOSETS, "x.yaml:4:",
                "camera.distance: 1.3 is out of range", "> 1.43589 M");
     EXPECT_ERR("spacetime:\n  spin: -0.9\ndisk:\n  inner: 1.4\n", NOSETS, "x.yaml:4:",
