@@ -5,15 +5,17 @@ set -euo pipefail
 render="$1"; src="$2"
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
-printf '%-28s %10s %10s %12s %10s %10s\n' method rays seconds Mrays/s steps/ray unresolved
+printf '%-28s %10s %10s %12s %10s %10s %10s\n' method rays seconds Mrays/s steps/ray unresolved us/ray
 run() {
   local name="$1"; shift
   "$render" "$src/config/scenes/default.yaml" -o "$out/b.exr" --stats "$out/b.json" --quiet "$@"
   python3 - "$name" "$out/b.json" <<'PY'
 import json, sys
 s = json.load(open(sys.argv[2]))
-print("%-28s %10d %10.3f %12.3f %10.1f %10d" % (sys.argv[1], s["rays"], s["seconds"],
-      s["rays_per_second"] / 1e6, s["steps_mean"], s["unresolved"]))
+# us/ray: thread-seconds per ray (wall time times threads)
+print("%-28s %10d %10.3f %12.3f %10.1f %10d %10.2f" % (sys.argv[1], s["rays"], s["seconds"],
+      s["rays_per_second"] / 1e6, s["steps_mean"], s["unresolved"],
+      1e6 * s["seconds"] * s["threads"] / s["rays"]))
 PY
 }
 common=(--set image.samples=1)
@@ -25,6 +27,14 @@ run "analytic" "${common[@]}" --set integrator.method=analytic
 run "dopri5 default, no AOVs" "${common[@]}" --set 'output.aovs=[]'
 run "dopri5 default, 4 samples" --set image.samples=4
 run "Kerr a=0.9 dopri5 1e-9" "${common[@]}" --set spacetime.spin=0.9 --set integrator.tolerance=1e-9
+run "Kerr a=0.9 analytic" "${common[@]}" --set spacetime.spin=0.9 --set integrator.method=analytic
+# Gyoto's Kerr scene (validation/gyoto_crosscheck.sh): a = 0.998, observer at infinity,
+# inclination 80, 50 M field, disk from the ISCO to 20 M, 256 x 256, one sample
+gyoto=("${common[@]}" --set spacetime.spin=0.998 --set camera.model=distant --set camera.screen=50
+       --set camera.inclination=80 --set image.width=256 --set image.height=256
+       --set disk.outer=20 --set 'output.aovs=[hit, redshift]')
+run "Gyoto a=0.998 dopri5 1e-11" "${gyoto[@]}"
+run "Gyoto a=0.998 analytic" "${gyoto[@]}" --set integrator.method=analytic
 run "soft disk H=0.3 tau=5" "${common[@]}" --set disk.thickness=0.3 --set disk.opacity=5
 run "soft disk H=0.3 tau=0.05" "${common[@]}" --set disk.thickness=0.3 --set disk.opacity=0.05
 run "Kerr a=0.9 soft H=0.3 tau=5" "${common[@]}" --set spacetime.spin=0.9 \
