@@ -10,16 +10,21 @@
  *     (fourth order would give 40^4 = 2.6e6);
  *   - the analytic row is the reference (zero error) and its drift is at rounding level;
  *   - every method's row is present, with finite numbers.
- * Kerr (umb_kerr_trace, dopri5, against itself at 1e-13, umbra's Kerr reference; 320 rays at
- * spins 0.5, 0.9, 0.998, -0.9 and a 48 x 27 scene at a = 0.9):
- *   - every row present (all spins together and each spin; tolerances 1e-4 .. 1e-12, the
- *     reference; the scene; the reference checks), with finite numbers;
+ * Kerr (umb_kerr_trace, dopri5, against the closed form umb_kx_trace, umbra's Kerr reference;
+ * 320 rays at spins 0.5, 0.9, 0.998, 0.9999, -0.9 and a 48 x 27 scene at a = 0.9):
+ *   - every row present (all spins together and each spin; tolerances 1e-4 .. 1e-13, the
+ *     closed form; the fallback counts; the scene; the reference checks), with finite numbers;
+ *   - the reference is the closed form: its row has zero error, no drift and a few crossing
+ *     evaluations a ray, and costs less than dopri5 at 1e-13; dopri5 at 1e-13 is measured
+ *     against it (a nonzero error, equal to the closed form's check against it), and the
+ *     closed form refuses at most 1% of the rays (their numerical fallback counted);
  *   - the error falls with the tolerance: r_hit max at 1e-12 at least 1e3 times below 1e-6, for
  *     the whole set and for each spin, and g and dir fall too;
  *   - no wrong class at 1e-10 and tighter, no unresolved ray anywhere;
- *   - the reference checks agree: at a = 0 with the closed form (r_hit to 1e-9 M, g to 1e-11,
- *     dir to 1e-10 rad, same class), and at every spin with the independent Boyer-Lindquist
- *     RK4 integrator (r_hit to 1e-9 M, g to 1e-11, dir to 1e-10 rad, same class);
+ *   - the closed form agrees with independent solutions: with umb_kerr_trace at 1e-13 on every
+ *     ray and with the Boyer-Lindquist RK4 integrator on a subset, at every spin (r_hit to
+ *     1e-9 M, g to 1e-11, dir to 1e-10 rad, same class), and at a = 0 with the Schwarzschild
+ *     closed form (r_hit to 1e-10 M, g to 1e-12, dir to 1e-11 rad, same class);
  *   - the scene at 1e-10 matches its 1e-13 render pixel for pixel in class.
  * The program's own output goes to the build tree, not to validation/results.
  */
@@ -100,9 +105,9 @@ int main(void)
     snprintf(path, sizeof path, "%s/work-precision.csv", out);
     row rows[160];
     const int n = read_rows(path, rows, 160);
-    /* 18 methods, rays and scene; Kerr: 10 tolerances (with the reference) for all spins and
-     * each of 4; 2 + 4 reference checks; 7 scene renders */
-    CHECK(n == 2 * 18 + 10 * 5 + 6 + 7);
+    /* 18 methods, rays and scene; Kerr: 10 tolerances and the closed form for all spins and
+     * each of 5; 6 fallback counts; 1 + 2 x 6 reference checks; 7 scene renders */
+    CHECK(n == 2 * 18 + 11 * 6 + 6 + 13 + 7);
 
     for (int i = 0; i < n; i++) {
         const row *r = &rows[i];
@@ -163,9 +168,15 @@ int main(void)
     CHECK(s_def && s_def->wrong == 0 && s_def->unresolved == 0 && s_def->rhit_max < 1e-4);
 
     /* ---- Kerr ---- */
-    const char *ksets[5] = {"kerr", "kerr-a0.5", "kerr-a0.9", "kerr-a0.998", "kerr-a-0.9"};
+    const char *ksets[6] = {"kerr",        "kerr-a0.5",    "kerr-a0.9",
+                            "kerr-a0.998", "kerr-a0.9999", "kerr-a-0.9"};
+    const char *fsets[6] = {"kerr-fallback",        "kerr-fallback-a0.5",
+                            "kerr-fallback-a0.9",   "kerr-fallback-a0.998",
+                            "kerr-fallback-a0.9999", "kerr-fallback-a-0.9"};
+    const char *csets[6] = {"kerr-check",        "kerr-check-a0.5",    "kerr-check-a0.9",
+                            "kerr-check-a0.998", "kerr-check-a0.9999", "kerr-check-a-0.9"};
     const double ktols[10] = {1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12, 1e-13};
-    for (int s = 0; s < 5; s++) {
+    for (int s = 0; s < 6; s++) {
         for (int t = 0; t < 10; t++) {
             const row *r = find(rows, n, ksets[s], "dopri5", ktols[t]);
             CHECK(r != NULL);
@@ -179,29 +190,55 @@ int main(void)
         const row *k6 = find(rows, n, ksets[s], "dopri5", 1e-6);
         const row *k12 = find(rows, n, ksets[s], "dopri5", 1e-12);
         const row *k13 = find(rows, n, ksets[s], "dopri5", 1e-13);
-        CHECK(k6 && k12 && k13);
+        const row *kx = find(rows, n, ksets[s], "analytic", 0.0);
+        const row *fb = find(rows, n, fsets[s], "dopri5", 1e-13);
+        const row *c13 = find(rows, n, csets[s], "dopri5", 1e-13);
+        CHECK(k6 && k12 && k13 && kx && fb && c13);
         if (k6 && k12) {
             CHECK(k12->rhit_max * 1e3 <= k6->rhit_max);
             CHECK(k12->g_max * 1e3 <= k6->g_max);
             CHECK(k12->dir_max * 1e3 <= k6->dir_max);
             CHECK(k12->drift_max < k6->drift_max);
-            CHECK(k12->rhit_max < 1e-8); /* 1e-10 M now; the reference is itself good to ~1e-11 */
+            CHECK(k12->rhit_max < 1e-8); /* ~2e-10 M now */
         }
-        if (k13) /* the reference row: zero error against itself, first integrals kept */
-            CHECK(k13->rhit_max == 0.0 && k13->wrong == 0 && k13->drift_max < 1e-11);
+        /* the reference is the closed form: zero error against itself, no drift, a few
+         * crossing evaluations a ray; the numerical tracer at 1e-13 is measured against it
+         * (a self-referenced 1e-13 row would be exactly 0), as the closed form's check against
+         * that tracer says; the numerical fallback is the exception */
+        if (kx) {
+            CHECK(kx->rhit_max == 0.0 && kx->g_max == 0.0 && kx->dir_max == 0.0);
+            CHECK(kx->wrong == 0 && kx->unresolved == 0 && kx->drift_max == 0.0);
+            CHECK(kx->steps >= 1.0 && kx->steps < 20.0);
+        }
+        if (fb && kx)
+            CHECK(fb->rays <= 0.01 * kx->rays);
+        if (k13) {
+            CHECK(k13->rhit_max > 0.0 && k13->dir_max > 0.0);
+            CHECK(k13->rhit_max < 1e-9 && k13->wrong == 0 && k13->drift_max < 1e-11);
+        }
+        if (k13 && c13 && fb && fb->rays == 0) {
+            CHECK(c13->rays == k13->rays);
+            CHECK(c13->rhit_max == k13->rhit_max && c13->dir_max == k13->dir_max);
+        }
+        if (c13) { /* the closed form against umb_kerr_trace at 1e-13 on every ray it covers */
+            CHECK(c13->wrong == 0 && c13->unresolved == 0);
+            CHECK(c13->rhit_max < 1e-9);
+            CHECK(c13->g_max < 1e-11);
+            CHECK(c13->dir_max < 1e-10);
+        }
+        if (s == 0 && kx && k13) /* the closed form is the cheaper reference (~20x) */
+            CHECK(kx->us < k13->us);
     }
-    /* the reference against independent solutions */
+    /* the closed form against independent solutions */
     const row *c0 = find(rows, n, "kerr-check", "analytic", 0.0);
     CHECK(c0 && c0->rays >= 100);
-    if (c0) {
+    if (c0) { /* a = 0: the Schwarzschild closed form */
         CHECK(c0->wrong == 0 && c0->unresolved == 0);
-        CHECK(c0->rhit_max < 1e-9);
-        CHECK(c0->g_max < 1e-11);
-        CHECK(c0->dir_max < 1e-10);
+        CHECK(c0->rhit_max < 1e-10);
+        CHECK(c0->g_max < 1e-12);
+        CHECK(c0->dir_max < 1e-11);
     }
-    const char *csets[5] = {"kerr-check", "kerr-check-a0.5", "kerr-check-a0.9",
-                            "kerr-check-a0.998", "kerr-check-a-0.9"};
-    for (int s = 0; s < 5; s++) {
+    for (int s = 0; s < 6; s++) {
         const row *c = find(rows, n, csets[s], "bl-rk4", 1e-13);
         CHECK(c && c->rays >= (s ? 5 : 20));
         if (!c)

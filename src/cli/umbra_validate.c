@@ -45,6 +45,7 @@
 #include "physics/disk.h"
 #include "physics/geodesic.h"
 #include "physics/kerr.h"
+#include "physics/kerr_exact.h"
 #include "render/camera.h"
 #include "render/render.h"
 #include "scene/scene.h"
@@ -332,7 +333,8 @@ static void param_text(const method *m, char *buf, size_t len)
 static void csv_row(FILE *f, const char *set, const method *m, const metrics *t)
 {
     fprintf(f, "%s,%s,%.17g,%ld,%.6g,%.6g,%.6g,%ld,%ld,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n",
-            set, m->name, m->param, t->count, t->seconds, 1e6 * t->seconds / t->count,
+            set, m->name, m->param, t->count, t->seconds,
+            t->count ? 1e6 * t->seconds / t->count : 0.0,
             t->steps_per_ray, t->unresolved, t->wrong, t->rhit_max, t->rhit_med, t->g_max,
             t->g_med, t->dir_max, t->dir_med, t->drift_max);
 }
@@ -353,18 +355,21 @@ static void md_row(FILE *f, const method *m, const metrics *t, int scene)
 }
 
 /* ======================================================================================== */
-/* Kerr (umb_kerr_trace: dopri5 only, no closed form in umbra)                               */
+/* Kerr (umb_kerr_trace, dopri5, against the closed form umb_kx_trace)                      */
 /*
  * The Kerr rays: pixels drawn at random from four cameras (two distant, two ZAMO pinholes) at
  * each spin of KERR_SPINS, disk from the ISCO to 25 M. Every ray is traced with umb_kerr_trace
- * at the tolerances of KERR_TOLS and compared with the same tracer at KERR_REF_TOL, the
- * reference. The reference is itself checked against independent solutions: at a = 0 against
- * the closed-form Schwarzschild trace (the same cameras, the same pixels), and at every spin of
- * the set against a second integrator written here (bl_*: Boyer-Lindquist theta and phi instead
- * of the Cartesian sphere point, classical RK4 with step doubling and Richardson extrapolation
- * instead of Dormand-Prince; the one of tests/test_kerr.c, with the disk added).
+ * at the tolerances of KERR_TOLS and compared with the closed-form trace (umb_kx_trace,
+ * kerr_exact.h), the reference; a ray the closed form does not cover (it returns -1) takes
+ * umb_kerr_trace at KERR_NUM_TOL as its reference instead, and is counted. The closed form is
+ * itself checked against independent solutions: at a = 0 against the Schwarzschild closed form
+ * (the same cameras, the same pixels), and at every spin of the set against umb_kerr_trace at
+ * KERR_NUM_TOL on every ray and against a second integrator written here on a subset (bl_*:
+ * Boyer-Lindquist theta and phi instead of the Cartesian sphere point, classical RK4 with step
+ * doubling and Richardson extrapolation instead of Dormand-Prince; the one of
+ * tests/test_kerr.c, with the disk added).
  */
-static const double KERR_SPINS[] = {0.5, 0.9, 0.998, -0.9};
+static const double KERR_SPINS[] = {0.5, 0.9, 0.998, 0.9999, -0.9};
 #define NKSPINS ((int)(sizeof KERR_SPINS / sizeof KERR_SPINS[0]))
 
 static const char *const KERR_CAMERAS[] = {
@@ -378,13 +383,17 @@ static const char *const KERR_CAMERAS[] = {
     "distant at inclination 60 (screen 56 M), distant at inclination 17 (screen 24 M), ZAMO " \
     "pinhole at 30 M (inclination 85, fov 70), ZAMO pinhole at 5 M (inclination 30, fov 120)"
 
-static const double KERR_TOLS[] = {1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12};
+static const double KERR_TOLS[] = {1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12,
+                                   1e-13};
 #define NKTOLS ((int)(sizeof KERR_TOLS / sizeof KERR_TOLS[0]))
-#define KERR_REF_TOL 1e-13
+/* The numerical tracer's tightest setting: the fallback reference, the scene's reference, and
+ * the tolerance of the Boyer-Lindquist check */
+#define KERR_NUM_TOL 1e-13
 static const double KERR_SCENE_TOLS[] = {1e-4, 1e-6, 1e-8, 1e-10, 1e-11, 1e-12};
 #define NKSTOLS ((int)(sizeof KERR_SCENE_TOLS / sizeof KERR_SCENE_TOLS[0]))
 
-/* The Kerr scene, rendered at KERR_SCENE_TOLS and compared with its KERR_REF_TOL render. */
+/* The Kerr scene, rendered at KERR_SCENE_TOLS and compared with its KERR_NUM_TOL render (the
+ * renderer traces Kerr numerically). */
 static const char *KERR_SCENE = "spacetime: {spin: 0.9}\n"
                                 "camera: {model: pinhole, distance: 30, fov: 40, inclination: 80}\n"
                                 "disk: {inner: isco, outer: 25, temperature: 8000}\n"
@@ -428,7 +437,7 @@ static int kcam_setup(kcam_ctx *c, const char *cam_yaml, double spin, int width,
                 spin);
         return -1;
     }
-    umb_trace_opts o = {UMB_INTEGRATOR_DOPRI5, KERR_REF_TOL, 0.02, c->sc.integrator.max_steps,
+    umb_trace_opts o = {UMB_INTEGRATOR_DOPRI5, KERR_NUM_TOL, 0.02, c->sc.integrator.max_steps,
                         1, c->sc.disk.inner, c->sc.disk.outer, 1, 40.0, 0};
     c->kopts = o;
     o.method = UMB_INTEGRATOR_ANALYTIC;
@@ -664,6 +673,24 @@ static void md_check_row(FILE *f, const char *what, const char *against, const m
             t->dir_max, t->dir_med, t->drift_max);
 }
 
+/* Traces rays [lo, hi) with the closed form (umb_kx_trace); a ray it refuses is marked in
+ * refused[] and out[i] left as it was. Returns the wall time. */
+static double kx_trace_set(const kcam_ctx *cx, const kvray *rays, long lo, long hi,
+                           umb_trace_result *out, unsigned char *refused)
+{
+    const double t0 = now();
+    for (long i = lo; i < hi; i++)
+        refused[i] = umb_kx_trace(&rays[i].cr.kray, &cx[rays[i].ctx].kopts, &out[i], NULL) != 0;
+    return now() - t0;
+}
+
+static void kx_method(method *m)
+{
+    m->name = "analytic";
+    m->m = UMB_INTEGRATOR_ANALYTIC;
+    m->param = 0.0;
+}
+
 /* The Kerr part of the study: rays, reference checks, scene; rows into csv and md. */
 static int run_kerr(FILE *csv, FILE *md, long nk, uint64_t seed, int repeat, int quick,
                     int scene)
@@ -683,10 +710,17 @@ static int run_kerr(FILE *csv, FILE *md, long nk, uint64_t seed, int repeat, int
     const long nbl_spin = quick ? 10 : (nk / 80 > 10 ? nk / 80 : 10); /* BL check, per spin */
     const long nmax = nk > n0 ? nk : n0;
     kvray *kr = malloc(sizeof *kr * nk), *kz = malloc(sizeof *kz * n0);
-    umb_trace_result *ref = malloc(sizeof *ref * nmax), *res = malloc(sizeof *res * nmax);
-    double *gref = malloc(sizeof *gref * nmax), *gout = malloc(sizeof *gout * nmax);
+    /* ref: the closed form (or the fallback); num: umb_kerr_trace at KERR_NUM_TOL; res: the
+     * tolerance under test; cref, cres: the checks' pairs */
+    umb_trace_result *ref = malloc(sizeof *ref * nk), *num = malloc(sizeof *num * nk);
+    umb_trace_result *res = malloc(sizeof *res * nk);
+    umb_trace_result *cref = malloc(sizeof *cref * nmax), *cres = malloc(sizeof *cres * nmax);
+    double *gref = malloc(sizeof *gref * nk), *gnum = malloc(sizeof *gnum * nk);
+    double *gout = malloc(sizeof *gout * nmax), *gcref = malloc(sizeof *gcref * nmax);
+    unsigned char *refused = malloc(nmax), *refused0 = malloc(n0);
     double *scratch = malloc(sizeof *scratch * (nmax > 96 * 54 ? nmax : 96 * 54));
-    if (!kr || !kz || !ref || !res || !gref || !gout || !scratch) {
+    if (!kr || !kz || !ref || !num || !res || !cref || !cres || !gref || !gnum || !gout ||
+        !gcref || !refused || !refused0 || !scratch) {
         fprintf(stderr, PROG ": out of memory\n");
         return -1;
     }
@@ -709,90 +743,200 @@ static int run_kerr(FILE *csv, FILE *md, long nk, uint64_t seed, int repeat, int
         umb_camera_generate(cam, px, py, &kz[i].sr);
     }
 
-    /* Every tolerance and the reference (traced first: the others are compared with it). The
-     * timed passes run one after the other over all the tolerances, not tolerance by
-     * tolerance, so a burst of load on a shared machine spoils one pass of several rows rather
-     * than every pass of one; the time is the best pass. Results do not change from pass to
-     * pass: the comparisons come from the first. */
+    /* The closed form first (the reference), then every tolerance. The timed passes run one
+     * after the other over all the rows, not row by row, so a burst of load on a shared machine
+     * spoils one pass of several rows rather than every pass of one; the time is the best
+     * pass. Results do not change from pass to pass: the comparisons come from the first.
+     * Row KX is the closed form; its time leaves out the fallback of the rays it refuses
+     * (their refusal is in it), which is timed on its own. */
+    enum { KX = NKTOLS };
     metrics mall[NKTOLS + 1], mspin[NKTOLS + 1][NKSPINS];
-    double tbest[NKTOLS + 1][NKSPINS];
+    double tbest[NKTOLS + 1][NKSPINS], t_fall[NKSPINS];
+    long nfall[NKSPINS], kx_steps[NKSPINS], kx_cov[NKSPINS];
     for (int t = 0; t <= NKTOLS; t++)
         for (int s = 0; s < NKSPINS; s++)
             tbest[t][s] = INFINITY;
     printf("kerr: %ld rays, %d spins x %d cameras, %d passes\n", nk, NKSPINS, NKCAMS, repeat);
     for (int p = 0; p < repeat; p++)
         for (int tt = 0; tt <= NKTOLS; tt++) {
-            const int t = tt == 0 ? NKTOLS : tt - 1, is_ref = t == NKTOLS;
-            const double tol = is_ref ? KERR_REF_TOL : KERR_TOLS[t];
-            umb_trace_result *out = is_ref ? ref : res;
-            double *go = is_ref ? gref : gout;
+            const int t = tt == 0 ? KX : tt - 1;
+            /* the last tolerance (KERR_NUM_TOL) is kept for the fallback and the check */
+            umb_trace_result *out = t == KX ? ref : t == NKTOLS - 1 ? num : res;
             for (int s = 0; s < NKSPINS; s++)
                 tbest[t][s] = fmin(tbest[t][s],
-                                   kerr_trace_set(kc, kr, lo[s], lo[s + 1], tol, out));
+                                   t == KX ? kx_trace_set(kc, kr, lo[s], lo[s + 1], ref, refused)
+                                           : kerr_trace_set(kc, kr, lo[s], lo[s + 1],
+                                                            KERR_TOLS[t], out));
             if (p)
                 continue;
+            if (t == KX) {
+                /* the rays the closed form refuses: umb_kerr_trace at KERR_NUM_TOL instead */
+                for (int s = 0; s < NKSPINS; s++) {
+                    nfall[s] = kx_steps[s] = kx_cov[s] = 0;
+                    const double t0 = now();
+                    for (long i = lo[s]; i < lo[s + 1]; i++)
+                        if (refused[i]) {
+                            umb_trace_opts o = kc[kr[i].ctx].kopts;
+                            o.tolerance = KERR_NUM_TOL;
+                            umb_kerr_trace(&kr[i].cr.kray, &o, &ref[i], NULL);
+                            nfall[s]++;
+                        } else {
+                            kx_steps[s] += ref[i].steps;
+                            kx_cov[s]++;
+                        }
+                    t_fall[s] = now() - t0;
+                }
+                for (long i = 0; i < nk; i++)
+                    gref[i] = kerr_g(&kc[kr[i].ctx], &kr[i].cr.kray, &ref[i]);
+            }
+            double *go = t == NKTOLS - 1 ? gnum : gout;
             for (long i = 0; i < nk; i++)
                 go[i] = kerr_g(&kc[kr[i].ctx], &kr[i].cr.kray, &out[i]);
             compare_set(ref, out, gref, go, 0, nk, &mall[t], scratch);
             for (int s = 0; s < NKSPINS; s++)
                 compare_set(ref, out, gref, go, lo[s], lo[s + 1], &mspin[t][s], scratch);
         }
+    /* the closed form's work: steps (crossings evaluated plus one) and unresolved rays over
+     * the rays it traced, not the fallback's */
+    long fall_all = 0, cov_all = 0, kxs_all = 0;
+    double tf_all = 0.0;
+    for (int s = 0; s < NKSPINS; s++) {
+        long unres = 0;
+        for (long i = lo[s]; i < lo[s + 1]; i++)
+            unres += !refused[i] && ref[i].hit == UMB_HIT_UNRESOLVED;
+        mspin[KX][s].unresolved = unres;
+        mspin[KX][s].steps_per_ray = kx_cov[s] ? (double)kx_steps[s] / kx_cov[s] : 0.0;
+        mspin[KX][s].drift_max = 0.0;
+        fall_all += nfall[s], cov_all += kx_cov[s], kxs_all += kx_steps[s], tf_all += t_fall[s];
+    }
+    mall[KX].unresolved = 0;
+    for (int s = 0; s < NKSPINS; s++)
+        mall[KX].unresolved += mspin[KX][s].unresolved;
+    mall[KX].steps_per_ray = cov_all ? (double)kxs_all / cov_all : 0.0;
+    mall[KX].drift_max = 0.0;
     for (int t = 0; t <= NKTOLS; t++) {
         mall[t].seconds = 0.0;
         for (int s = 0; s < NKSPINS; s++) {
             mspin[t][s].seconds = tbest[t][s];
             mall[t].seconds += tbest[t][s];
         }
+    }
+    for (int t = 0; t <= NKTOLS; t++) {
         method m;
-        kerr_method(&m, t < NKTOLS ? KERR_TOLS[t] : KERR_REF_TOL);
+        if (t == KX)
+            kx_method(&m);
+        else
+            kerr_method(&m, KERR_TOLS[t]);
         csv_row(csv, "kerr", &m, &mall[t]);
         const metrics *q = &mall[t];
-        printf("%-9s tol=%-8.0e %9.3g %9.1f %6ld %6ld %10.3g %10.3g %10.3g %10.3g\n", "kerr",
-               m.param, 1e6 * q->seconds / nk, q->steps_per_ray, q->wrong, q->unresolved,
-               q->rhit_max, q->g_max, q->dir_max, q->drift_max);
+        char p[64];
+        param_text(&m, p, sizeof p);
+        printf("%-9s %-12s %9.3g %9.1f %6ld %6ld %10.3g %10.3g %10.3g %10.3g\n", "kerr", p,
+               1e6 * q->seconds / nk, q->steps_per_ray, q->wrong, q->unresolved, q->rhit_max,
+               q->g_max, q->dir_max, q->drift_max);
     }
     for (int s = 0; s < NKSPINS; s++)
         for (int t = 0; t <= NKTOLS; t++) {
             char set[32];
             snprintf(set, sizeof set, "kerr-a%g", KERR_SPINS[s]);
             method m;
-            kerr_method(&m, t < NKTOLS ? KERR_TOLS[t] : KERR_REF_TOL);
+            if (t == KX)
+                kx_method(&m);
+            else
+                kerr_method(&m, KERR_TOLS[t]);
             csv_row(csv, set, &m, &mspin[t][s]);
         }
+    /* The fallback: rays the closed form refused, traced at KERR_NUM_TOL (rays: how many). */
+    {
+        method m;
+        kerr_method(&m, KERR_NUM_TOL);
+        metrics mf;
+        memset(&mf, 0, sizeof mf);
+        mf.count = fall_all, mf.seconds = tf_all;
+        csv_row(csv, "kerr-fallback", &m, &mf);
+        for (int s = 0; s < NKSPINS; s++) {
+            char set[48];
+            snprintf(set, sizeof set, "kerr-fallback-a%g", KERR_SPINS[s]);
+            memset(&mf, 0, sizeof mf);
+            mf.count = nfall[s], mf.seconds = t_fall[s];
+            csv_row(csv, set, &m, &mf);
+        }
+        printf("kerr closed form: %ld of %ld rays refused, traced with umb_kerr_trace at %.0e "
+               "instead\n", fall_all, nk, KERR_NUM_TOL);
+    }
 
-    /* Check 1, a = 0: the Kerr reference against the closed-form Schwarzschild trace. */
+    /* Check 1, every spin, every ray the closed form covers: the closed form against
+     * umb_kerr_trace at KERR_NUM_TOL (the pairs packed, spin by spin). */
+    metrics mnum, mnums[NKSPINS];
+    {
+        long k = 0, jlo[NKSPINS + 1];
+        for (int s = 0; s < NKSPINS; s++) {
+            jlo[s] = k;
+            for (long i = lo[s]; i < lo[s + 1]; i++)
+                if (!refused[i]) {
+                    cres[k] = ref[i], cref[k] = num[i];
+                    gout[k] = gref[i], gcref[k] = gnum[i];
+                    k++;
+                }
+        }
+        jlo[NKSPINS] = k;
+        method m;
+        kerr_method(&m, KERR_NUM_TOL);
+        compare_set(cref, cres, gcref, gout, 0, k, &mnum, scratch);
+        mnum.seconds = mall[KX].seconds;
+        csv_row(csv, "kerr-check", &m, &mnum);
+        for (int s = 0; s < NKSPINS; s++) {
+            char set[32];
+            snprintf(set, sizeof set, "kerr-check-a%g", KERR_SPINS[s]);
+            compare_set(cref, cres, gcref, gout, jlo[s], jlo[s + 1], &mnums[s], scratch);
+            mnums[s].seconds = tbest[KX][s];
+            csv_row(csv, set, &m, &mnums[s]);
+        }
+        printf("kerr check closed form vs umb_kerr_trace at %.0e: %ld rays, wrong %ld, rhit_max "
+               "%.3g, g_max %.3g, dir_max %.3g\n", KERR_NUM_TOL, k, mnum.wrong, mnum.rhit_max,
+               mnum.g_max, mnum.dir_max);
+    }
+
+    /* Check 2, a = 0: the closed form against the Schwarzschild closed form. */
     metrics m0;
+    long fall0 = 0;
     {
         for (long i = 0; i < n0; i++)
-            umb_trace(&kz[i].sr.ray, &k0[kz[i].ctx].aopts, &ref[i]);
+            umb_trace(&kz[i].sr.ray, &k0[kz[i].ctx].aopts, &cref[i]);
         const double t0 = now();
         for (long i = 0; i < n0; i++)
-            umb_kerr_trace(&kz[i].cr.kray, &k0[kz[i].ctx].kopts, &res[i], NULL);
+            refused0[i] =
+                umb_kx_trace(&kz[i].cr.kray, &k0[kz[i].ctx].kopts, &cres[i], NULL) != 0;
         const double t_k0 = now() - t0;
         for (long i = 0; i < n0; i++) {
             const kcam_ctx *c = &k0[kz[i].ctx];
-            gout[i] = kerr_g(c, &kz[i].cr.kray, &res[i]);
-            gref[i] = NAN;
-            if (ref[i].hit == UMB_HIT_DISK) { /* as render.c at spin 0 */
+            if (refused0[i]) { /* as the rays above */
+                umb_kerr_trace(&kz[i].cr.kray, &c->kopts, &cres[i], NULL);
+                fall0++;
+            }
+            gout[i] = kerr_g(c, &kz[i].cr.kray, &cres[i]);
+            gcref[i] = NAN;
+            if (cref[i].hit == UMB_HIT_DISK) { /* as render.c at spin 0 */
                 const double b = kz[i].sr.ray.b;
                 const umb_disk_photon p = {1.0, kz[i].sr.lambda, b * b, c->cam.nu_obs};
-                gref[i] = umb_disk_redshift(&c->disk, ref[i].r_hit, &p, !ref[i].outgoing_at_hit,
-                                            NULL);
+                gcref[i] = umb_disk_redshift(&c->disk, cref[i].r_hit, &p,
+                                             !cref[i].outgoing_at_hit, NULL);
             }
         }
-        compare_set(ref, res, gref, gout, 0, n0, &m0, scratch);
+        compare_set(cref, cres, gcref, gout, 0, n0, &m0, scratch);
         m0.seconds = t_k0;
-        const method an = {"analytic", UMB_INTEGRATOR_ANALYTIC, 0};
+        method an;
+        kx_method(&an);
         csv_row(csv, "kerr-check", &an, &m0);
-        printf("kerr check a=0 vs closed form: %ld rays, wrong %ld, rhit_max %.3g, g_max %.3g, "
-               "dir_max %.3g\n", n0, m0.wrong, m0.rhit_max, m0.g_max, m0.dir_max);
+        printf("kerr check a=0 closed form vs Schwarzschild closed form: %ld rays (%ld refused), "
+               "wrong %ld, rhit_max %.3g, g_max %.3g, dir_max %.3g\n", n0, fall0, m0.wrong,
+               m0.rhit_max, m0.g_max, m0.dir_max);
     }
 
-    /* Check 2, every spin: the Kerr reference against the Boyer-Lindquist RK4 integrator on a
-     * subset (nbl_spin rays a spin, all cameras). The reference results are re-traced (the
-     * ref[] array now holds the a = 0 check). */
+    /* Check 3, every spin: the closed form against the Boyer-Lindquist RK4 integrator on a
+     * subset (nbl_spin rays a spin, all cameras). */
     metrics mbl, mbls[NKSPINS];
-    long nbl = 0, bl_nophi = 0, bl_excluded = 0, bl_steps = 0;
+    long nbl = 0, bl_nophi = 0, bl_excluded = 0, bl_steps = 0, bl_fall = 0;
     double t_bl = 0.0;
     long jlo[NKSPINS + 1];
     {
@@ -809,10 +953,10 @@ static int run_kerr(FILE *csv, FILE *md, long nk, uint64_t seed, int repeat, int
                 const kcam_ctx *c = &kc[kr[i].ctx];
                 umb_trace_result b;
                 const double t0 = now();
-                bl_trace(&kr[i].cr.kray, &c->kopts, KERR_REF_TOL, 1, 3000000, &b);
+                bl_trace(&kr[i].cr.kray, &c->kopts, KERR_NUM_TOL, 1, 3000000, &b);
                 if (b.hit == UMB_HIT_UNRESOLVED) {
                     /* phi out of the error control (it diverges at the horizon): class only */
-                    bl_trace(&kr[i].cr.kray, &c->kopts, KERR_REF_TOL, 0, 3000000, &b);
+                    bl_trace(&kr[i].cr.kray, &c->kopts, KERR_NUM_TOL, 0, 3000000, &b);
                     b.dir_valid = 0;
                     bl_nophi++;
                 }
@@ -822,57 +966,75 @@ static int run_kerr(FILE *csv, FILE *md, long nk, uint64_t seed, int repeat, int
                     bl_excluded++;
                     continue;
                 }
-                umb_trace_result k;
-                umb_kerr_trace(&kr[i].cr.kray, &c->kopts, &k, NULL);
-                ref[nbl] = b;
-                res[nbl] = k;
-                gref[nbl] = kerr_g(c, &kr[i].cr.kray, &b);
-                gout[nbl] = kerr_g(c, &kr[i].cr.kray, &k);
+                bl_fall += refused[i];
+                cref[nbl] = b;
+                cres[nbl] = ref[i];
+                gcref[nbl] = kerr_g(c, &kr[i].cr.kray, &b);
+                gout[nbl] = gref[i];
                 nbl++;
             }
         }
         jlo[NKSPINS] = nbl;
-        const method bl = {"bl-rk4", UMB_INTEGRATOR_RK4, KERR_REF_TOL};
-        compare_set(ref, res, gref, gout, 0, nbl, &mbl, scratch);
+        const method bl = {"bl-rk4", UMB_INTEGRATOR_RK4, KERR_NUM_TOL};
+        compare_set(cref, cres, gcref, gout, 0, nbl, &mbl, scratch);
         csv_row(csv, "kerr-check", &bl, &mbl);
         for (int s = 0; s < NKSPINS; s++) {
             char set[32];
             snprintf(set, sizeof set, "kerr-check-a%g", KERR_SPINS[s]);
-            compare_set(ref, res, gref, gout, jlo[s], jlo[s + 1], &mbls[s], scratch);
+            compare_set(cref, cres, gcref, gout, jlo[s], jlo[s + 1], &mbls[s], scratch);
             csv_row(csv, set, &bl, &mbls[s]);
         }
-        printf("kerr check vs Boyer-Lindquist RK4: %ld rays (%ld with phi out of the error "
-               "control, %ld excluded), wrong %ld, rhit_max %.3g, g_max %.3g, dir_max %.3g; "
-               "%.0f us/ray, %.0f steps/ray\n", nbl, bl_nophi, bl_excluded, mbl.wrong,
-               mbl.rhit_max, mbl.g_max, mbl.dir_max, 1e6 * t_bl / (nbl + bl_excluded),
+        printf("kerr check closed form vs Boyer-Lindquist RK4: %ld rays (%ld with phi out of the "
+               "error control, %ld excluded, %ld whose reference is the fallback), wrong %ld, "
+               "rhit_max %.3g, g_max %.3g, dir_max %.3g; %.0f us/ray, %.0f steps/ray\n",
+               nbl, bl_nophi, bl_excluded, bl_fall, mbl.wrong, mbl.rhit_max, mbl.g_max,
+               mbl.dir_max, 1e6 * t_bl / (nbl + bl_excluded),
                (double)bl_steps / (nbl + bl_excluded));
     }
 
     /* Markdown: the Kerr rays, per spin, the reference checks. */
-    fprintf(md, "\nKerr rays: %ld camera rays (seed %llu), %ld at each spin a = ", nk,
+    fprintf(md, "\nKerr rays: %ld camera rays (seed %llu), about %ld at each spin a = ", nk,
             (unsigned long long)seed, nk / NKSPINS);
     for (int s = 0; s < NKSPINS; s++)
         fprintf(md, "%g%s", KERR_SPINS[s], s + 2 < NKSPINS ? ", " : s + 1 < NKSPINS ? " and " : "");
     fprintf(md, ", pixels drawn at random from four cameras (" KERR_CAMERA_TEXT "), disk from "
-                "the ISCO of each spin to 25 M; traced with umb_kerr_trace (dopri5, the only Kerr "
-                "method), single thread, best of %d passes. umbra has no closed form for Kerr, "
-                "so **the errors are against umb_kerr_trace at tolerance %.0e** (the last row; "
-                "it is checked against independent solutions below). r_hit in M, g absolute "
-                "(umb_disk_redshift, as render.c), escape direction in radians; max and median "
-                "over the rays where both agree on the class; drift is the largest relative "
-                "violation of the first integrals (radial, polar, L_z, |n| = 1; kerr.h).\n\n",
-            repeat, KERR_REF_TOL);
+                "the ISCO of each spin to 25 M; traced with umb_kerr_trace (dopri5) at each "
+                "tolerance and with the closed form (umb_kx_trace, the last row), single "
+                "thread, best of %d passes. **The errors are against the closed form**: the "
+                "exact solution, checked against independent solutions below. ",
+            repeat);
+    if (fall_all)
+        fprintf(md, "The closed form refused %ld of the %ld rays (", fall_all, nk);
+    else
+        fprintf(md, "The closed form covered every ray (0 refused");
+    for (int s = 0; fall_all && s < NKSPINS; s++)
+        fprintf(md, "%ld at a = %g%s", nfall[s], KERR_SPINS[s], s + 1 < NKSPINS ? ", " : "");
+    if (fall_all)
+        fprintf(md, "); their reference is umb_kerr_trace at %.0e (%.3g us a ray, not in the "
+                    "closed form's time; in every dopri5 row at %.0e they count as exact)",
+                KERR_NUM_TOL, 1e6 * tf_all / fall_all, KERR_NUM_TOL);
+    else
+        fprintf(md, ")");
+    fprintf(md, ". The closed form's steps/ray are its crossing evaluations plus one (a ray "
+                "winding near the critical curve evaluates more crossings). r_hit in M, g "
+                "absolute (umb_disk_redshift, as render.c), escape direction in radians; max "
+                "and median over the rays where both agree on the class; drift is the largest "
+                "relative violation of the first integrals (radial, polar, L_z, |n| = 1; "
+                "kerr.h), 0 for the closed form (it keeps them by construction).\n\n");
     fprintf(md, "| method | setting | us/ray | steps/ray | wrong class | unresolved | "
                 "r_hit max | r_hit median | g max | dir max | dir median | drift max |\n");
     fprintf(md, "|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (int t = 0; t <= NKTOLS; t++) {
         method m;
-        kerr_method(&m, t < NKTOLS ? KERR_TOLS[t] : KERR_REF_TOL);
-        if (t == NKTOLS)
-            m.name = "dopri5 (reference)";
+        if (t == KX) {
+            kx_method(&m);
+            m.name = "analytic (reference)";
+        } else {
+            kerr_method(&m, KERR_TOLS[t]);
+        }
         md_row(md, &m, &mall[t], 0);
     }
-    fprintf(md, "\nKerr rays by spin (%ld rays each, the same columns):\n\n", nk / NKSPINS);
+    fprintf(md, "\nKerr rays by spin (about %ld rays each, the same columns):\n\n", nk / NKSPINS);
     fprintf(md, "| a | setting | us/ray | steps/ray | wrong class | unresolved | r_hit max | "
                 "r_hit median | g max | dir max | dir median | drift max |\n");
     fprintf(md, "|---|---|---|---|---|---|---|---|---|---|---|---|\n");
@@ -880,52 +1042,69 @@ static int run_kerr(FILE *csv, FILE *md, long nk, uint64_t seed, int repeat, int
         for (int t = 0; t <= NKTOLS; t++) {
             method m;
             char name[32];
-            kerr_method(&m, t < NKTOLS ? KERR_TOLS[t] : KERR_REF_TOL);
+            if (t == KX)
+                kx_method(&m);
+            else
+                kerr_method(&m, KERR_TOLS[t]);
             snprintf(name, sizeof name, "%g", KERR_SPINS[s]);
             m.name = name;
             md_row(md, &m, &mspin[t][s], 0);
         }
-    fprintf(md, "\nThe Kerr reference (umb_kerr_trace at %.0e) against independent solutions, "
-                "ray by ray: at a = 0 against the closed-form Schwarzschild trace of the same "
-                "pixels (%ld rays from the same four cameras at spin 0, the ZAMO pinhole then "
-                "being the static one; g from umb_disk_redshift, as render.c at spin 0); at each "
-                "spin of the set against a second integrator of %s (Boyer-Lindquist theta and "
-                "phi, classical RK4 with step doubling and Richardson extrapolation, tolerance "
-                "%.0e; %ld rays a spin from all four cameras, %.0f us and %.0f steps a ray",
-            KERR_REF_TOL, n0, PROG, KERR_REF_TOL, nbl_spin, 1e6 * t_bl / (nbl + bl_excluded),
-            (double)bl_steps / (nbl + bl_excluded));
+    fprintf(md, "\nThe closed form (the reference) against independent solutions, ray by ray: "
+                "at each spin of the set against umb_kerr_trace at %.0e on every ray it covers "
+                "(%ld rays); at a = 0 against the Schwarzschild closed form (umb_trace, "
+                "analytic) of the same pixels (%ld rays from the same four cameras at spin 0, "
+                "the ZAMO pinhole then being the static one; g from umb_disk_redshift, as "
+                "render.c at spin 0; %ld refused and traced numerically); at each spin against a "
+                "second integrator of %s (Boyer-Lindquist theta and phi, classical RK4 with step "
+                "doubling and Richardson extrapolation, tolerance %.0e; %ld rays a spin from all "
+                "four cameras, %.0f us and %.0f steps a ray",
+            KERR_NUM_TOL, cov_all, n0, fall0, PROG, KERR_NUM_TOL, nbl_spin,
+            1e6 * t_bl / (nbl + bl_excluded), (double)bl_steps / (nbl + bl_excluded));
     if (bl_nophi || bl_excluded)
         fprintf(md, "; %ld with phi taken out of its error control after stalling (class and "
                     "r_hit compared, direction not), %ld left out unresolved",
                 bl_nophi, bl_excluded);
-    fprintf(md, "). Wrong class, r_hit, g, dir: the Kerr reference minus the independent "
-                "solution; unresolved and drift: the Kerr reference's own.\n\n");
+    if (bl_fall)
+        fprintf(md, "; %ld whose reference is the fallback", bl_fall);
+    fprintf(md, "). Wrong class, r_hit, g, dir: the closed form minus the independent "
+                "solution; unresolved and drift: the closed form's own.\n\n");
     fprintf(md, "| spin | compared with | rays | wrong class | unresolved | r_hit max | "
                 "r_hit median | g max | dir max | dir median | drift max |\n");
     fprintf(md, "|---|---|---|---|---|---|---|---|---|---|---|\n");
-    md_check_row(md, "0", "closed form (umb_trace, analytic)", &m0);
+    char against[64];
+    snprintf(against, sizeof against, "umb_kerr_trace (dopri5, %.0e)", KERR_NUM_TOL);
+    for (int s = 0; s < NKSPINS; s++) {
+        char what[32];
+        snprintf(what, sizeof what, "%g", KERR_SPINS[s]);
+        md_check_row(md, what, against, &mnums[s]);
+    }
+    md_check_row(md, "all", against, &mnum);
+    md_check_row(md, "0", "Schwarzschild closed form (umb_trace, analytic)", &m0);
     for (int s = 0; s < NKSPINS; s++) {
         char what[32];
         snprintf(what, sizeof what, "%g", KERR_SPINS[s]);
         md_check_row(md, what, "Boyer-Lindquist RK4, step doubling", &mbls[s]);
     }
-    md_check_row(md, "all four", "Boyer-Lindquist RK4, step doubling", &mbl);
+    md_check_row(md, "all", "Boyer-Lindquist RK4, step doubling", &mbl);
 
-    /* The Kerr scene through umb_render, against its KERR_REF_TOL render. */
+    /* The Kerr scene through umb_render (numerical: the renderer's Kerr tracer), against its
+     * KERR_NUM_TOL render. */
     if (scene) {
         const int kw = quick ? 48 : 96, kh = quick ? 27 : 54;
         umb_image refimg, img;
         metrics mt;
         method m;
-        kerr_method(&m, KERR_REF_TOL);
+        kerr_method(&m, KERR_NUM_TOL);
         if (run_scene(KERR_SCENE, kw, kh, &m, NULL, &refimg, &mt, scratch, repeat) != 0)
             return -1;
         const metrics mref = mt;
         fprintf(md, "\nKerr scene: %d x %d pixels (spin 0.9, ZAMO pinhole at 30 M, inclination "
-                    "80, fov 40, disk isco..25 M), one thread, best of %d renders (the time "
-                    "includes shading); errors per pixel (float32 AOVs) against the render at "
-                    "tolerance %.0e (the last row).\n\n",
-                kw, kh, repeat, KERR_REF_TOL);
+                    "80, fov 40, disk isco..25 M), rendered by umb_render with its numerical "
+                    "Kerr tracer, one thread, best of %d renders (the time includes shading); "
+                    "errors per pixel (float32 AOVs) against the render at tolerance %.0e (the "
+                    "last row).\n\n",
+                kw, kh, repeat, KERR_NUM_TOL);
         fprintf(md, "| method | setting | ms | steps/ray | wrong pixels | unresolved | "
                     "r_hit max | r_hit median | g max |\n");
         fprintf(md, "|---|---|---|---|---|---|---|---|---|\n");
@@ -940,7 +1119,7 @@ static int run_kerr(FILE *csv, FILE *md, long nk, uint64_t seed, int repeat, int
                    m.param, 1e3 * mt.seconds, mt.wrong, mt.unresolved, mt.rhit_max, mt.g_max);
             umb_image_free(&img);
         }
-        kerr_method(&m, KERR_REF_TOL);
+        kerr_method(&m, KERR_NUM_TOL);
         csv_row(csv, "kerr-scene", &m, &mref);
         m.name = "dopri5 (reference)";
         md_row(md, &m, &mref, 1);
@@ -950,7 +1129,8 @@ static int run_kerr(FILE *csv, FILE *md, long nk, uint64_t seed, int repeat, int
         umb_scene_free(&kc[c].sc);
     for (int c = 0; c < NKCAMS; c++)
         umb_scene_free(&k0[c].sc);
-    free(kc), free(k0), free(kr), free(kz), free(ref), free(res), free(gref), free(gout);
+    free(kc), free(k0), free(kr), free(kz), free(ref), free(num), free(res), free(cref);
+    free(cres), free(gref), free(gnum), free(gout), free(gcref), free(refused), free(refused0);
     free(scratch);
     return 0;
 }
