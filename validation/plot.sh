@@ -8,9 +8,9 @@
 # radius, redshift g, escape direction and the conserved-quantity drift; one curve per method
 # (max solid, median dashed), seed as one point, the analytic solution (the reference, error 0)
 # as a vertical line at its run time. Kerr (umbra-validate's "kerr" rows: umb_kerr_trace, dopri5,
-# spins 0.5, 0.9, 0.998, -0.9) is one more curve on the same axes, its errors measured against
-# umb_kerr_trace at tolerance 1e-13 (umbra has no Kerr closed form). The x axis is per ray because
-# the Schwarzschild and Kerr ray sets need not have the same size.
+# spins 0.5, 0.9, 0.998, 0.9999, -0.9) is one more curve on the same axes, its errors measured
+# against the Kerr closed form (umb_kx_trace), drawn as a second vertical line at its run time.
+# The x axis is per ray because the Schwarzschild and Kerr ray sets need not have the same size.
 #
 # Needs gnuplot with the pngcairo terminal (Debian 12: apt-get install gnuplot-nox). It is a
 # documentation tool only: nothing in the build or the tests calls it. gnuplot because it is one
@@ -31,6 +31,7 @@ nrays=$(awk -F, '$1=="rays" && $2=="analytic" {print $4}' "$csv")
 [ -n "$t_an" ] || { echo "plot.sh: no analytic row in $csv" >&2; exit 1; }
 # Kerr rows are optional (umbra-validate --no-kerr writes none).
 nkerr=$(awk -F, '$1=="kerr" && $2=="dopri5" {n=$4} END {print n}' "$csv")
+t_kx=$(awk -F, '$1=="kerr" && $2=="analytic" {print $6}' "$csv")
 if [ -n "$nkerr" ]; then
   xlab="microseconds per ray (one thread; $nrays Schwarzschild rays, $nkerr Kerr rays)"
 else
@@ -54,9 +55,10 @@ set style line 2 lc rgb '#d62728' lw 2 pt 5 ps 1.1
 set style line 3 lc rgb '#2ca02c' lw 2 pt 9 ps 2.0
 set style line 4 lc rgb '#555555' lw 2 dt 2
 set style line 5 lc rgb '#9467bd' lw 2 pt 11 ps 1.1
-set multiplot layout 2,2 title "umbra work-precision. Schwarzschild: error against the closed form (rk4 steps 0.2 .. 0.005 rad, dopri5 tolerances 1e-3 .. 1e-12).\\nKerr, spins 0.5, 0.9, 0.998, -0.9: the Kerr tracer (dopri5, tolerances 1e-4 .. 1e-12) against itself at tolerance 1e-13 (no Kerr closed form)" font ',13'
+set multiplot layout 2,2 title "umbra work-precision. Schwarzschild: error against the closed form (rk4 steps 0.2 .. 0.005 rad, dopri5 tolerances 1e-3 .. 1e-12).\\nKerr, spins 0.5, 0.9, 0.998, 0.9999, -0.9: the Kerr tracer (dopri5, tolerances 1e-4 .. 1e-13) against the Kerr closed form" font ',13'
 set arrow 1 from $t_an, graph 0 to $t_an, graph 1 nohead ls 4
 set label 1 'analytic (reference)' at $t_an, graph 0.95 offset 0.5,0 font ',9' tc rgb '#555555'
+$( [ -n "$t_kx" ] && printf "set arrow 2 from %s, graph 0 to %s, graph 1 nohead lc rgb '#9467bd' lw 2 dt 2\nset label 2 'Kerr closed form (reference)' at %s, graph 0.89 offset 0.5,0 font ',9' tc rgb '#9467bd'" "$t_kx" "$t_kx" "$t_kx")
 
 set title 'disk-hit radius |r_{hit} - exact| (M)'
 set ylabel 'error (M)'
@@ -66,8 +68,8 @@ plot '$csv' using (is("rays","rk4") ? \$6 : NaN):(pos(\$10)) with linespoints ls
      '' using (is("rays","dopri5") ? \$6 : NaN):(pos(\$11)) with linespoints ls 2 dt 2 title 'dopri5 median', \
      '' using (is("rays","seed") ? \$6 : NaN):(pos(\$10)) with points ls 3 title 'seed (125 steps) max', \
      '' using (is("rays","seed") ? \$6 : NaN):(pos(\$11)) with points ls 3 pt 8 title 'seed median', \
-     '' using (is("kerr","dopri5") ? \$6 : NaN):(pos(\$10)) with linespoints ls 5 title 'Kerr dopri5 max (vs 1e-13)', \
-     '' using (is("kerr","dopri5") ? \$6 : NaN):(pos(\$11)) with linespoints ls 5 dt 2 title 'Kerr dopri5 median (vs 1e-13)'
+     '' using (is("kerr","dopri5") ? \$6 : NaN):(pos(\$10)) with linespoints ls 5 title 'Kerr dopri5 max (vs closed form)', \
+     '' using (is("kerr","dopri5") ? \$6 : NaN):(pos(\$11)) with linespoints ls 5 dt 2 title 'Kerr dopri5 median (vs closed form)'
 
 set title 'redshift |g - exact|'
 set ylabel 'error'
@@ -77,8 +79,8 @@ plot '$csv' using (is("rays","rk4") ? \$6 : NaN):(pos(\$12)) with linespoints ls
      '' using (is("rays","dopri5") ? \$6 : NaN):(pos(\$13)) with linespoints ls 2 dt 2 title 'dopri5 median', \
      '' using (is("rays","seed") ? \$6 : NaN):(pos(\$12)) with points ls 3 title 'seed max', \
      '' using (is("rays","seed") ? \$6 : NaN):(pos(\$13)) with points ls 3 pt 8 title 'seed median', \
-     '' using (is("kerr","dopri5") ? \$6 : NaN):(pos(\$12)) with linespoints ls 5 title 'Kerr dopri5 max (vs 1e-13)', \
-     '' using (is("kerr","dopri5") ? \$6 : NaN):(pos(\$13)) with linespoints ls 5 dt 2 title 'Kerr dopri5 median (vs 1e-13)'
+     '' using (is("kerr","dopri5") ? \$6 : NaN):(pos(\$12)) with linespoints ls 5 title 'Kerr dopri5 max (vs closed form)', \
+     '' using (is("kerr","dopri5") ? \$6 : NaN):(pos(\$13)) with linespoints ls 5 dt 2 title 'Kerr dopri5 median (vs closed form)'
 
 set title 'escape direction (rad)'
 set ylabel 'error (rad)'
@@ -88,8 +90,8 @@ plot '$csv' using (is("rays","rk4") ? \$6 : NaN):(pos(\$14)) with linespoints ls
      '' using (is("rays","dopri5") ? \$6 : NaN):(pos(\$15)) with linespoints ls 2 dt 2 title 'dopri5 median', \
      '' using (is("rays","seed") ? \$6 : NaN):(pos(\$14)) with points ls 3 title 'seed max', \
      '' using (is("rays","seed") ? \$6 : NaN):(pos(\$15)) with points ls 3 pt 8 title 'seed median', \
-     '' using (is("kerr","dopri5") ? \$6 : NaN):(pos(\$14)) with linespoints ls 5 title 'Kerr dopri5 max (vs 1e-13)', \
-     '' using (is("kerr","dopri5") ? \$6 : NaN):(pos(\$15)) with linespoints ls 5 dt 2 title 'Kerr dopri5 median (vs 1e-13)'
+     '' using (is("kerr","dopri5") ? \$6 : NaN):(pos(\$14)) with linespoints ls 5 title 'Kerr dopri5 max (vs closed form)', \
+     '' using (is("kerr","dopri5") ? \$6 : NaN):(pos(\$15)) with linespoints ls 5 dt 2 title 'Kerr dopri5 median (vs closed form)'
 
 set title 'conserved-quantity drift, max: |b^2(u''^2 + u^2(1-2u)) - 1|; Kerr: relative residual'
 set ylabel 'drift'
