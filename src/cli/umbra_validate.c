@@ -18,12 +18,14 @@
  * with the analytic render (wrong-class pixels, r_hit and redshift differences).
  *
  * Kerr (sets kerr*): a second seeded ray set (--kerr-rays, default as many as --rays) at spins
- * 0.5, 0.9, 0.998 and -0.9 from two distant and two ZAMO cameras each, disk from the ISCO to
- * 25 M, traced with umb_kerr_trace (dopri5 only) at tolerances 1e-4 .. 1e-12 and compared with
- * umb_kerr_trace at 1e-13: umbra has no Kerr closed form, so that is the reference. The
- * reference itself is checked at a = 0 against the closed-form Schwarzschild trace and at every
- * spin of the set against an independent Boyer-Lindquist RK4 step-doubling integrator (here).
- * A 96 x 54 scene at a = 0.9 is rendered at a few tolerances and compared with its 1e-13 render.
+ * 0.5, 0.9, 0.998, 0.9999 and -0.9 from two distant and two ZAMO cameras each, disk from the
+ * ISCO to 25 M, traced with umb_kerr_trace (dopri5) at tolerances 1e-4 .. 1e-13 and compared
+ * with the closed form (umb_kx_trace, its own row "analytic"); a ray the closed form refuses
+ * takes umb_kerr_trace at 1e-13 as its reference and is counted (rows kerr-fallback*). The
+ * closed form is itself checked against umb_kerr_trace at 1e-13 on every ray, at a = 0 against
+ * the Schwarzschild closed form, and at every spin against an independent Boyer-Lindquist RK4
+ * step-doubling integrator (here). A 96 x 54 scene at a = 0.9 is rendered at a few tolerances
+ * and compared with its 1e-13 render (the renderer's Kerr tracer is numerical).
  *
  * Writes DIR/work-precision.csv and DIR/work-precision.md (default DIR: validation/results);
  * validation/plot.sh turns the CSV into docs/work-precision.png. --quick: 300 rays, 320 Kerr
