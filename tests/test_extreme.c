@@ -598,13 +598,11 @@ static void test_kx_equatorial(void)
            st.rays, hits, st.worst);
 }
 
-/* TODO(kerr_exact.c, KX_DOUBLE_ROOT_FIXED): a ray on the critical curve to rounding (eta =
- * eta_c of umb_kerr_critical) can come out of the root finder as a complex pair r3 +- i 3e-8
- * with m = 1 + 2e-16, m1 = 0, K = 2.5e30: umb_kx_orbit_init accepts it, and umb_kx_trace winds
- * through max_steps crossing evaluations (25 ms) to UMB_HIT_UNRESOLVED with rmin = INFINITY,
- * instead of refusing it (-1) as an exact double root. Until fixed, that outcome is tolerated
- * for d = 0 exactly and counted; every other field must still be finite. */
-#define KX_DOUBLE_ROOT_FIXED 0
+/* A ray on the critical curve to rounding (eta = eta_c of umb_kerr_critical) can come out of
+ * the root finder as a complex pair r3 +- i 3e-8 with m = 1 + 2e-16, m1 = 0: umb_kx_orbit_init
+ * must refuse it (-1, so the renderer falls back to dopri5), never trace it to max_steps and an
+ * unresolved ray with rmin = INFINITY. */
+#define KX_DOUBLE_ROOT_FIXED 1
 
 /* Nearly double roots: lambda of a spherical photon orbit with eta = eta_c (1 +- d), d = 1e-8 ..
  * 1e-14, and d = 0 (an exact double root: refused, or traced finite). Down to d = 1e-12 the
@@ -645,6 +643,7 @@ static void test_kx_double_roots(void)
                             x.rmin = 0.0;
                         }
                         CHECK(kx_finite(&x, &dx));
+                        CHECK(x.hit != UMB_HIT_UNRESOLVED);
                         continue;
                     }
                     const int rc = kx_case(&ray, &o, k == 0 ? -1 : 0, &x, &st, &differs);
@@ -655,10 +654,10 @@ static void test_kx_double_roots(void)
         }
     }
     CHECK(st.refused == 0 && differs == 0);
+    CHECK(exact_unresolved == 0);
     printf("kx nearly double roots: %d rays, class equal to the tracer's at d = 1e-8; of 24 "
-           "exact double roots %d traced, %d of them unresolved with rmin = inf (kerr_exact.c, "
-           "KX_DOUBLE_ROOT_FIXED)\n",
-           st.rays, exact_traced, exact_unresolved);
+           "exact double roots %d traced (finite, resolved), the rest refused\n",
+           st.rays, exact_traced);
 }
 
 /* The Schwarzschild ray of a distant screen point (as tests/test_kerr_exact.c). */

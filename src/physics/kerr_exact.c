@@ -584,6 +584,11 @@ static int orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray)
         o->rmin = o->rp;
     }
 radial_done:
+    /* A double root to rounding (a ray on the critical curve): the elliptic parameter has
+     * degenerated (m1 = 0, m >= 1, K infinite) and no inversion is meaningful; the numerical
+     * tracer takes such a ray. */
+    if (!(o->m1 > 0.0) || !(o->m < 1.0) || !isfinite(o->kk))
+        return -1;
     o->sigma_end = fmax(0.0, o->dirw * (o->w_end - o->w_start) / o->c_r);
     o->from_inf = isinf(r_o);
     o->t_lin = o->t_start = 0.0;
