@@ -92,7 +92,7 @@ static void trace_at(const lens *L, const umb_trace_opts *o, double px, double p
 {
     umb_camera_ray cr;
     umb_camera_generate(&L->cam, px, py, &cr);
-    umb_trace(&cr.ray, o, res);
+    umb_trace(&cr.geo.schw, o, res);
 }
 
 /* Phi of the ray at screen radius rho (any direction: the lens is symmetric); -1 if it does

@@ -206,7 +206,7 @@ static void check_fallback(const char *yaml, int all)
             umb_camera_ray cr;
             umb_kx_orbit o;
             umb_camera_generate(&cam, x + 0.5, y + 0.5, &cr);
-            if (umb_kx_orbit_init(&o, &cr.kray, 0) == 0)
+            if (umb_kx_orbit_init(&o, &cr.geo.kerr, 0) == 0)
                 continue;
             refused++;
             const size_t i = (size_t)y * ia.width + x;

@@ -276,7 +276,7 @@ static int beam_trace(void *vctx, double px, double py, double dir[3])
     umb_camera_ray cr;
     umb_trace_result res;
     umb_camera_generate(&b->cam, px, py, &cr);
-    umb_trace(&cr.ray, &b->opts, &res);
+    umb_trace(&cr.geo.schw, &b->opts, &res);
     if (res.hit != UMB_HIT_SKY || !res.dir_valid)
         return 0;
     memcpy(dir, res.dir, sizeof res.dir);
@@ -516,7 +516,7 @@ static void test_map(void)
     }
     beam_maker bm;
     beam_maker_init(&bm, &sc);
-    CHECK(!bm.cam.distant && !bm.cam.kerr && sc.image.samples == 1);
+    CHECK(!bm.cam.distant && bm.cam.st.kind == UMB_SPACETIME_SCHWARZSCHILD && sc.image.samples == 1);
     const double turn = rotation * DEG + drift * time;
     const double scale = pow(camera_nu(), 4) * pow(2.0, out_exp + sky_exp);
     collect(&img, &bm, turn);
@@ -670,7 +670,7 @@ static void test_starfield(void)
     }
     beam_maker bm;
     beam_maker_init(&bm, &sc);
-    CHECK(!bm.cam.distant && !bm.cam.kerr && sc.image.samples == 1);
+    CHECK(!bm.cam.distant && bm.cam.st.kind == UMB_SPACETIME_SCHWARZSCHILD && sc.image.samples == 1);
     const double ln_scale = umb_render_exposure(&sc) * UMB_LN2;
     const double r2 = p.star_radius * p.star_radius;
     const double nu = camera_nu();

@@ -189,7 +189,7 @@ static int frame_for_render(const options *o, frame *f, char *err, size_t errlen
     f->ln_scale = o->exposed ? exposure * UMB_LN2 : 0.0;
     f->nu = 1.0;
     if (o->exposed) {
-        if (f->cam.kerr && !f->cam.distant) {
+        if (f->cam.st.kind == UMB_SPACETIME_KERR && !f->cam.distant) {
             snprintf(err, errlen, "%s: --exposed: the Kerr pinhole's blueshift differs ray by ray "
                                   "(1/E); make the plate without it and grade in the compositor",
                      o->render);

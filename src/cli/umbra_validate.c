@@ -172,7 +172,8 @@ static int camera_setup(camera_ctx *c, const char *yaml, int width, int height)
 /* Redshift g = E_obs / E_emit of a disk hit, as render.c computes it. */
 static double redshift(const camera_ctx *c, const umb_camera_ray *cr, const umb_trace_result *r)
 {
-    const umb_disk_photon p = {1.0, cr->lambda, cr->ray.b * cr->ray.b, c->cam.nu_obs};
+    const double b = cr->geo.schw.b;
+    const umb_disk_photon p = {1.0, cr->geo.lambda, b * b, c->cam.nu_obs};
     return umb_disk_redshift(&c->disk, r->r_hit, &p, !r->outgoing_at_hit, NULL);
 }
 
@@ -204,7 +205,7 @@ static void run_rays(const camera_ctx *cams, const vray *rays, long n, const met
         const double t0 = now();
         for (long i = 0; i < n; i++) {
             const umb_trace_opts o = opts_for(&cams[rays[i].cam], m);
-            umb_trace(&rays[i].cr.ray, &o, &out[i]);
+            umb_trace(&rays[i].cr.geo.schw, &o, &out[i]);
         }
         best = fmin(best, now() - t0);
     }
@@ -401,7 +402,7 @@ typedef struct {
 } kcam_ctx;
 
 typedef struct {
-    umb_camera_ray cr;   /* Kerr ray in cr.kray; at spin 0 the Schwarzschild one in cr.ray */
+    umb_camera_ray cr;   /* Kerr ray in cr.geo.kerr; at spin 0 the Schwarzschild one in cr.geo.schw */
     umb_camera_ray sr;
     int ctx;
 } kvray;
@@ -419,7 +420,7 @@ static int kcam_setup(kcam_ctx *c, const char *cam_yaml, double spin, int width,
     c->spin = spin;
     umb_camera_init(&c->cam, &c->sc);
     c->kcam = c->cam;
-    c->kcam.kerr = 1; /* spin 0: generate_kerr's rays, umb_kerr_ray_* at a = 0 */
+    c->kcam.st.kind = UMB_SPACETIME_KERR; /* spin 0: generate_kerr's rays, umb_kerr_ray_* at a = 0 */
     /* the disk edges as render.c passes them to the Kerr disk */
     const double r_in = fmax(c->sc.disk.inner, umb_kerr_horizon(spin) * (1.0 + 1e-9));
     if (umb_disk_init(&c->disk, spin, UMB_FLUX_NOVIKOV_THORNE, r_in, c->sc.disk.outer,
@@ -455,7 +456,7 @@ static double kerr_trace_set(const kcam_ctx *cx, const kvray *rays, long lo, lon
     for (long i = lo; i < hi; i++) {
         umb_trace_opts o = cx[rays[i].ctx].kopts;
         o.tolerance = tol;
-        umb_kerr_trace(&rays[i].cr.kray, &o, &out[i], NULL);
+        umb_kerr_trace(&rays[i].cr.geo.kerr, &o, &out[i], NULL);
     }
     return now() - t0;
 }
@@ -732,7 +733,7 @@ static int run_kerr(FILE *csv, FILE *md, long nk, uint64_t seed, int repeat, int
             if (p)
                 continue;
             for (long i = 0; i < nk; i++)
-                go[i] = kerr_g(&kc[kr[i].ctx], &kr[i].cr.kray, &out[i]);
+                go[i] = kerr_g(&kc[kr[i].ctx], &kr[i].cr.geo.kerr, &out[i]);
             compare_set(ref, out, gref, go, 0, nk, &mall[t], scratch);
             for (int s = 0; s < NKSPINS; s++)
                 compare_set(ref, out, gref, go, lo[s], lo[s + 1], &mspin[t][s], scratch);
@@ -764,18 +765,18 @@ static int run_kerr(FILE *csv, FILE *md, long nk, uint64_t seed, int repeat, int
     metrics m0;
     {
         for (long i = 0; i < n0; i++)
-            umb_trace(&kz[i].sr.ray, &k0[kz[i].ctx].aopts, &ref[i]);
+            umb_trace(&kz[i].sr.geo.schw, &k0[kz[i].ctx].aopts, &ref[i]);
         const double t0 = now();
         for (long i = 0; i < n0; i++)
-            umb_kerr_trace(&kz[i].cr.kray, &k0[kz[i].ctx].kopts, &res[i], NULL);
+            umb_kerr_trace(&kz[i].cr.geo.kerr, &k0[kz[i].ctx].kopts, &res[i], NULL);
         const double t_k0 = now() - t0;
         for (long i = 0; i < n0; i++) {
             const kcam_ctx *c = &k0[kz[i].ctx];
-            gout[i] = kerr_g(c, &kz[i].cr.kray, &res[i]);
+            gout[i] = kerr_g(c, &kz[i].cr.geo.kerr, &res[i]);
             gref[i] = NAN;
             if (ref[i].hit == UMB_HIT_DISK) { /* as render.c at spin 0 */
-                const double b = kz[i].sr.ray.b;
-                const umb_disk_photon p = {1.0, kz[i].sr.lambda, b * b, c->cam.nu_obs};
+                const double b = kz[i].sr.geo.schw.b;
+                const umb_disk_photon p = {1.0, kz[i].sr.geo.lambda, b * b, c->cam.nu_obs};
                 gref[i] = umb_disk_redshift(&c->disk, ref[i].r_hit, &p, !ref[i].outgoing_at_hit,
                                             NULL);
             }
@@ -809,10 +810,10 @@ static int run_kerr(FILE *csv, FILE *md, long nk, uint64_t seed, int repeat, int
                 const kcam_ctx *c = &kc[kr[i].ctx];
                 umb_trace_result b;
                 const double t0 = now();
-                bl_trace(&kr[i].cr.kray, &c->kopts, KERR_REF_TOL, 1, 3000000, &b);
+                bl_trace(&kr[i].cr.geo.kerr, &c->kopts, KERR_REF_TOL, 1, 3000000, &b);
                 if (b.hit == UMB_HIT_UNRESOLVED) {
                     /* phi out of the error control (it diverges at the horizon): class only */
-                    bl_trace(&kr[i].cr.kray, &c->kopts, KERR_REF_TOL, 0, 3000000, &b);
+                    bl_trace(&kr[i].cr.geo.kerr, &c->kopts, KERR_REF_TOL, 0, 3000000, &b);
                     b.dir_valid = 0;
                     bl_nophi++;
                 }
@@ -823,11 +824,11 @@ static int run_kerr(FILE *csv, FILE *md, long nk, uint64_t seed, int repeat, int
                     continue;
                 }
                 umb_trace_result k;
-                umb_kerr_trace(&kr[i].cr.kray, &c->kopts, &k, NULL);
+                umb_kerr_trace(&kr[i].cr.geo.kerr, &c->kopts, &k, NULL);
                 ref[nbl] = b;
                 res[nbl] = k;
-                gref[nbl] = kerr_g(c, &kr[i].cr.kray, &b);
-                gout[nbl] = kerr_g(c, &kr[i].cr.kray, &k);
+                gref[nbl] = kerr_g(c, &kr[i].cr.geo.kerr, &b);
+                gout[nbl] = kerr_g(c, &kr[i].cr.geo.kerr, &k);
                 nbl++;
             }
         }

@@ -5,6 +5,7 @@
 
 #include "physics/constants.h"
 #include "physics/schwarzschild.h"
+#include "physics/spacetime.h"
 
 static double dot3(const double a[3], const double b[3])
 {
@@ -23,7 +24,7 @@ void umb_camera_init(umb_camera *cam, const umb_scene *sc)
     const double th = sc->camera.inclination * UMB_PI / 180.0;
     cam->theta_o = th;
     cam->spin = sc->spacetime.spin;
-    cam->kerr = cam->spin != 0.0;
+    umb_spacetime_init(&cam->st, cam->spin);
     const double st = sin(th), ct = cos(th);
     /* Spherical frame at azimuth 0; at the poles it is the limit phi -> 0, so it stays defined. */
     cam->er[0] = st, cam->er[1] = 0.0, cam->er[2] = ct;
@@ -59,7 +60,7 @@ void umb_camera_init(umb_camera *cam, const umb_scene *sc)
 static void set_plane(umb_camera_ray *out, const double t[3], double tn)
 {
     for (int i = 0; i < 3; i++)
-        out->ray.ey[i] = t[i] / tn;
+        out->geo.schw.ey[i] = t[i] / tn;
 }
 
 /* Kerr: the distant screen point or the ZAMO's local direction go to kerr.h, which also gives
@@ -71,7 +72,7 @@ static void generate_kerr(const umb_camera *cam, double sx, double sy, umb_camer
         for (int i = 0; i < 3; i++)
             t[i] = sx * cam->right[i] + sy * cam->up[i];
         umb_kerr_ray_distant(cam->spin, cam->theta_o, dot3(t, cam->eph), -dot3(t, cam->eth),
-                             &out->kray);
+                             &out->geo.kerr);
     } else {
         double n[3];
         for (int i = 0; i < 3; i++)
@@ -79,21 +80,25 @@ static void generate_kerr(const umb_camera *cam, double sx, double sy, umb_camer
         const double nn = sqrt(dot3(n, n));
         const double local[3] = {dot3(n, cam->er) / nn, dot3(n, cam->eth) / nn,
                                  dot3(n, cam->eph) / nn};
-        umb_kerr_ray_zamo(cam->spin, cam->r, cam->theta_o, local, &out->kray);
+        umb_kerr_ray_zamo(cam->spin, cam->r, cam->theta_o, local, &out->geo.kerr);
     }
-    umb_kerr_ray_screen(&out->kray, &out->alpha, &out->beta);
-    out->lambda = out->kray.lambda;
+    umb_kerr_ray_screen(&out->geo.kerr, &out->alpha, &out->beta);
+    out->geo.e_obs = 1.0;
+    out->geo.nu_inf = out->geo.kerr.nu_obs;
+    out->geo.lambda = out->geo.kerr.lambda;
 }
 
 void umb_camera_generate(const umb_camera *cam, double px, double py, umb_camera_ray *out)
 {
     const double sx = (2.0 * px / cam->width - 1.0) * cam->half_w;
     const double sy = (1.0 - 2.0 * py / cam->height) * cam->half_h;
-    if (cam->kerr) {
+    out->geo.kind = cam->st.kind;
+    if (cam->st.kind == UMB_SPACETIME_KERR) {
         generate_kerr(cam, sx, sy, out);
         return;
     }
-    umb_ray *ray = &out->ray;
+    out->geo.e_obs = out->geo.nu_inf = cam->nu_obs;
+    umb_ray *ray = &out->geo.schw;
     for (int i = 0; i < 3; i++)
         ray->ex[i] = cam->er[i];
     ray->radial = 0;
@@ -128,7 +133,7 @@ void umb_camera_generate(const umb_camera *cam, double px, double py, umb_camera
         for (int i = 0; i < 3; i++)
             ray->ey[i] = cam->eph[i];
         ray->b = 0.0;
-        out->alpha = out->beta = out->lambda = 0.0;
+        out->alpha = out->beta = out->geo.lambda = 0.0;
         return;
     }
     set_plane(out, t, tn);
@@ -137,7 +142,7 @@ void umb_camera_generate(const umb_camera *cam, double px, double py, umb_camera
     /* Backward path's angular momentum is b (ex cross ey); the photon's is its negative. */
     double nrm[3];
     cross3(ray->ex, ray->ey, nrm);
-    out->lambda = -ray->b * nrm[2];
+    out->geo.lambda = -ray->b * nrm[2];
 }
 
 void umb_camera_stmap(const umb_camera *cam, const double d[3], double *u, double *v)

@@ -9,7 +9,8 @@
  *   distant: an image plane at infinity; the pixel's screen point (alpha, beta) is the ray's
  *            offset from the line of sight, so b = sqrt(alpha^2 + beta^2).
  * With spin the pinhole is the zero-angular-momentum observer (ZAMO) at r instead of the static
- * one (which does not exist inside the ergoregion), and the ray is a Kerr ray (kerr.h).
+ * one (which does not exist inside the ergoregion), and the ray is a Kerr ray (kerr.h). Either
+ * way it is one umb_geo_ray of the camera's spacetime (spacetime.h).
  * Bardeen's alpha, beta (impact.X, impact.Y) are the offset's components on e_phi and -e_theta:
  * alpha = -lambda/sin(theta_o), beta = +-sqrt(Theta(theta_o)) (Bardeen 1973), defined at the
  * pole too through the frame's limit at azimuth 0.
@@ -17,13 +18,12 @@
 #ifndef UMBRA_CAMERA_H
 #define UMBRA_CAMERA_H
 
-#include "physics/geodesic.h"
-#include "physics/kerr.h"
+#include "physics/spacetime.h"
 #include "scene/scene.h"
 
 typedef struct {
     int distant;
-    int kerr;                 /* spin != 0: rays are umb_kerr_ray (ZAMO pinhole) */
+    umb_spacetime st;         /* the metric; Kerr: the pinhole is the ZAMO */
     double spin, theta_o;     /* a/M; camera polar angle, radians */
     double r;                 /* pinhole radius, M (INFINITY for distant) */
     double er[3], eth[3], eph[3];
@@ -31,13 +31,11 @@ typedef struct {
     double half_w, half_h;    /* pinhole: tangent of half the field; distant: half extents, M */
     int width, height;
     double nu_obs;            /* -p.u of the static camera per unit photon energy at infinity
-                                 (spin 0; Kerr rays carry their own normalisation, kerr.h) */
+                                 (spin 0: each ray's e_obs and nu_inf, spacetime.h) */
 } umb_camera;
 
 typedef struct {
-    umb_ray ray;              /* spin 0: the orbit-plane ray */
-    umb_kerr_ray kray;        /* spin != 0 */
-    double lambda;            /* L_z / E of the physical photon */
+    umb_geo_ray geo;          /* the ray, tagged with the camera's spacetime (geo.lambda: L_z/E) */
     double alpha, beta;       /* Bardeen screen coordinates, M */
 } umb_camera_ray;
 

@@ -16,7 +16,7 @@
 #include "physics/constants.h"
 #include "physics/disk.h"
 #include "physics/geodesic.h"
-#include "physics/kerr_exact.h"
+#include "physics/spacetime.h"
 #include "render/camera.h"
 #include "render/footprint.h"
 #include "render/sky.h"
@@ -67,36 +67,12 @@ typedef struct {
     double slab_extent;           /* resolved half-height in H: where tau_mid e^(-x^2/2) < 1e-8 */
 } render_ctx;
 
-/* Traces one camera ray: spin 0 takes the Schwarzschild path, so no scene pays for Kerr. A Kerr
- * ray of the closed form that it does not cover (kerr_exact.h: E <= 0, |a| = 1, ...) is traced
- * by dopri5 at o->tolerance instead. Returns 1 for such a fallback, else 0. */
-static int trace(const render_ctx *c, const umb_camera_ray *cr, const umb_trace_opts *o,
-                 umb_trace_result *res)
-{
-    if (!c->cam.kerr) {
-        umb_trace(&cr->ray, o, res);
-        return 0;
-    }
-    if (o->method == UMB_INTEGRATOR_ANALYTIC && umb_kx_trace(&cr->kray, o, res, NULL) == 0)
-        return 0;
-    umb_kerr_trace(&cr->kray, o, res, NULL);
-    return o->method == UMB_INTEGRATOR_ANALYTIC;
-}
-
 /* g and delta of the disk hit, and the profile's emitted temperature there. */
 static void disk_emission_plain(const render_ctx *c, const umb_camera_ray *cr,
                                 const umb_trace_result *res, double *g, double *delta,
                                 double *t_emit)
 {
-    umb_disk_photon p;
-    if (c->cam.kerr) {
-        /* Kerr rays are normalised to unit energy at the camera (kerr.h). */
-        const umb_kerr_ray *k = &cr->kray;
-        p = (umb_disk_photon){k->e, k->lz, umb_disk_carter_k(c->disk.a, k->e, k->lz, k->q), 1.0};
-    } else {
-        /* Schwarzschild rays have E = 1 at infinity and K = b^2; the camera measures nu_obs. */
-        p = (umb_disk_photon){1.0, cr->lambda, cr->ray.b * cr->ray.b, c->cam.nu_obs};
-    }
+    const umb_disk_photon p = umb_geo_photon(&c->cam.st, &cr->geo);
     /* The physical photon runs opposite to the backward ray. */
     *g = umb_disk_redshift(&c->disk, res->r_hit, &p, !res->outgoing_at_hit, delta);
     *t_emit = umb_disk_temperature(&c->disk, res->r_hit);
@@ -223,9 +199,8 @@ static int slab_segment(void *ctx, const umb_layer_segment *s)
         L->trans = 0.0;
         return 1;
     }
-    /* The gas-frame photon energy in the ray's normalisation (geodesic.h): Schwarzschild rays
-     * have E = 1, so E_gas = nu_gas = nu_obs / g; Kerr rays are 1 at the camera, E_gas = 1/g. */
-    const double e_gas = c->cam.kerr ? 1.0 / g : c->cam.nu_obs / g;
+    /* The gas-frame photon energy in the ray's units (spacetime.h). */
+    const double e_gas = L->cr->geo.e_obs / g;
     const double dtau = c->alpha0 * e_gas * s->column;
     const double w = -L->trans * expm1(-dtau);
     if (!L->ph && L->tau + dtau >= 1.0) {
@@ -261,14 +236,15 @@ static double sky_weight(const render_ctx *c, const umb_trace_result *res, doubl
  * integrated through, and res then describes its photosphere (tau = 1) when there is one.
  * The sky is not in rgba: *sky_w is the weight of the sky's radiance along res->dir (its
  * transmittance; 0 where the ray did not escape or there is no sky), for the caller to add
- * over the ray's beam. Returns 1 if the ray fell back from the closed form to dopri5 (trace). */
+ * over the ray's beam. Returns 1 if the ray fell back from the closed form to dopri5
+ * (umb_spacetime_trace). */
 static int render_ray(const render_ctx *c, const umb_camera_ray *cr, const umb_trace_opts *o,
                       const spec_sink *spec, umb_trace_result *res, double rgba[4], double *g,
                       double *delta, double *sky_w)
 {
     if (!c->thick) {
         double t_obs;
-        const int fell_back = trace(c, cr, o, res);
+        const int fell_back = umb_spacetime_trace(&cr->geo, o, res);
         shade(c, cr, res, rgba, g, delta, &t_obs);
         *sky_w = sky_weight(c, res, 1.0);
         if (spec && spec->img)
@@ -282,10 +258,7 @@ static int render_ray(const render_ctx *c, const umb_camera_ray *cr, const umb_t
     L.spec = spec;
     L.trans = 1.0;
     const umb_layer layer = {c->thickness, slab_segment, &L, c->slab_extent};
-    if (c->cam.kerr)
-        umb_kerr_trace_layer(&cr->kray, o, &layer, res, NULL);
-    else
-        umb_trace_layer(&cr->ray, o, &layer, res);
+    umb_spacetime_trace_layer(&cr->geo, o, &layer, res);
     slab_flush(&L);
     double rgb[3];
     umb_xyz_to_acescg(L.xyz, rgb);
@@ -378,7 +351,7 @@ static int beam_trace(void *vctx, double px, double py, double dir[3])
     umb_camera_ray cr;
     umb_trace_result res;
     umb_camera_generate(&b->c->cam, px, py, &cr);
-    trace(b->c, &cr, b->o, &res);
+    umb_spacetime_trace(&cr.geo, b->o, &res);
     if (res.hit != UMB_HIT_SKY || !res.dir_valid)
         return 0;
     for (int k = 0; k < 3; k++)
@@ -403,11 +376,12 @@ static void add_sky(const render_ctx *c, int n, const double (*x)[2], const doub
     int fitted = 0;
     if (escaped == n && n >= 3) {
         fitted = umb_footprint_fit(n, x, d, jx, jy) == UMB_FOOTPRINT_OK;
-    } else if (escaped == n && n == 2 && c->cam.kerr) {
+    } else if (escaped == n && n == 2 && !c->cam.st.geometry_closed_form) {
         /* Two samples span one direction: one extra ray at the corner of their box (the
-         * pixel's other diagonal) completes a triangle. Kerr only: there a ray costs the
-         * same whatever it is for, and this is one per pixel against 6 for differences;
-         * with spin 0 the differences' closed-form rays cost about as much and are local. */
+         * pixel's other diagonal) completes a triangle. Only where a ray costs the same
+         * whatever it is for (Kerr), and this is one per pixel against 6 for differences;
+         * with a cheap closed form for the geometry (spin 0) the differences' rays cost
+         * about as much and are local. */
         double x3[3][2] = {{x[0][0], x[0][1]}, {x[1][0], x[1][1]}, {x[1][0], x[0][1]}};
         double d3[3][3];
         memcpy(d3, d, 2 * sizeof d3[0]);
@@ -769,11 +743,7 @@ int umb_render(const umb_scene *sc, int threads, umb_image *img, umb_progress_fn
         const umb_flux_profile p = sc->disk.profile == UMB_PROFILE_SHAKURA_SUNYAEV
                                        ? UMB_FLUX_SHAKURA_SUNYAEV
                                        : UMB_FLUX_NOVIKOV_THORNE;
-        /* Kerr rays: an edge set at the horizon itself sits just outside it, where the Kerr
-         * tracer stops (kerr.h). */
-        const double r_in =
-            c.cam.kerr ? fmax(sc->disk.inner, umb_kerr_horizon(sc->spacetime.spin) * (1.0 + 1e-9))
-                       : sc->disk.inner;
+        const double r_in = umb_spacetime_disk_inner(&c.cam.st, sc->disk.inner);
         const int bad = umb_disk_init(&c.disk, sc->spacetime.spin, p, r_in, sc->disk.outer,
                                       sc->disk.temperature);
         if (bad) {
@@ -867,7 +837,7 @@ int umb_render(const umb_scene *sc, int threads, umb_image *img, umb_progress_fn
     c.beam_opts.disk = 0;
     c.beam_opts.need_escape = 1;
     c.fill_opts = c.beam_opts;
-    if (!c.cam.kerr) {
+    if (c.cam.st.geometry_closed_form) {
         c.beam_opts.method = UMB_INTEGRATOR_ANALYTIC;
         c.beam_opts.max_steps = 10000; /* special-function calls: an escape needs a few */
     }
@@ -917,7 +887,7 @@ int umb_render(const umb_scene *sc, int threads, umb_image *img, umb_progress_fn
                             sx_[0][0] = x + 0.5, sx_[0][1] = y + 0.5;
                             memcpy(sd_[0], res.dir, sizeof sd_[0]);
                             sw_[0] = sky_w;
-                            snu_[0] = c.cam.kerr ? cr.kray.nu_obs : c.cam.nu_obs;
+                            snu_[0] = cr.geo.nu_inf;
                             add_sky(&c, 1, sx_, sd_, sw_, snu_, 1, acc, &mine);
                         }
                     }
@@ -943,7 +913,7 @@ int umb_render(const umb_scene *sc, int threads, umb_image *img, umb_progress_fn
                             sx_[n][0] = x + sx, sx_[n][1] = y + sy;
                             memcpy(sd_[n], res.dir, sizeof sd_[n]);
                             sw_[n] = sky_w;
-                            snu_[n] = c.cam.kerr ? cr.kray.nu_obs : c.cam.nu_obs;
+                            snu_[n] = cr.geo.nu_inf;
                             any_sky |= sky_w > 0.0;
                             n++;
                         }
