@@ -175,7 +175,8 @@ static int camera_setup(camera_ctx *c, const char *yaml, int width, int height)
 /* Redshift g = E_obs / E_emit of a disk hit, as render.c computes it. */
 static double redshift(const camera_ctx *c, const umb_camera_ray *cr, const umb_trace_result *r)
 {
-    const umb_disk_photon p = {1.0, cr->lambda, cr->ray.b * cr->ray.b, c->cam.nu_obs};
+    const double b = cr->geo.schw.b;
+    const umb_disk_photon p = {1.0, cr->geo.lambda, b * b, c->cam.nu_obs};
     return umb_disk_redshift(&c->disk, r->r_hit, &p, !r->outgoing_at_hit, NULL);
 }
 
@@ -207,7 +208,7 @@ static void run_rays(const camera_ctx *cams, const vray *rays, long n, const met
         const double t0 = now();
         for (long i = 0; i < n; i++) {
             const umb_trace_opts o = opts_for(&cams[rays[i].cam], m);
-            umb_trace(&rays[i].cr.ray, &o, &out[i]);
+            umb_trace(&rays[i].cr.geo.schw, &o, &out[i]);
         }
         best = fmin(best, now() - t0);
     }
@@ -412,7 +413,7 @@ typedef struct {
 } kcam_ctx;
 
 typedef struct {
-    umb_camera_ray cr;   /* Kerr ray in cr.kray; at spin 0 the Schwarzschild one in cr.ray */
+    umb_camera_ray cr;   /* Kerr ray in cr.geo.kerr; at spin 0 the Schwarzschild one, geo.schw */
     umb_camera_ray sr;
     int ctx;
 } kvray;
@@ -430,7 +431,7 @@ static int kcam_setup(kcam_ctx *c, const char *cam_yaml, double spin, int width,
     c->spin = spin;
     umb_camera_init(&c->cam, &c->sc);
     c->kcam = c->cam;
-    c->kcam.kerr = 1; /* spin 0: generate_kerr's rays, umb_kerr_ray_* at a = 0 */
+    c->kcam.st.kind = UMB_SPACETIME_KERR; /* spin 0: Kerr rays, umb_kerr_ray_* at a = 0 */
     /* the disk edges as render.c passes them to the Kerr disk */
     const double r_in = fmax(c->sc.disk.inner, umb_kerr_horizon(spin) * (1.0 + 1e-9));
     if (umb_disk_init(&c->disk, spin, UMB_FLUX_NOVIKOV_THORNE, r_in, c->sc.disk.outer,
@@ -466,7 +467,7 @@ static double kerr_trace_set(const kcam_ctx *cx, const kvray *rays, long lo, lon
     for (long i = lo; i < hi; i++) {
         umb_trace_opts o = cx[rays[i].ctx].kopts;
         o.tolerance = tol;
-        umb_kerr_trace(&rays[i].cr.kray, &o, &out[i], NULL);
+        umb_kerr_trace(&rays[i].cr.geo.kerr, &o, &out[i], NULL);
     }
     return now() - t0;
 }
@@ -682,7 +683,7 @@ static double kx_trace_set(const kcam_ctx *cx, const kvray *rays, long lo, long 
 {
     const double t0 = now();
     for (long i = lo; i < hi; i++)
-        refused[i] = umb_kx_trace(&rays[i].cr.kray, &cx[rays[i].ctx].kopts, &out[i], NULL) != 0;
+        refused[i] = umb_kx_trace(&rays[i].cr.geo.kerr, &cx[rays[i].ctx].kopts, &out[i], NULL) != 0;
     return now() - t0;
 }
 
@@ -780,7 +781,7 @@ static int run_kerr(FILE *csv, FILE *md, long nk, uint64_t seed, int repeat, int
                         if (refused[i]) {
                             umb_trace_opts o = kc[kr[i].ctx].kopts;
                             o.tolerance = KERR_NUM_TOL;
-                            umb_kerr_trace(&kr[i].cr.kray, &o, &ref[i], NULL);
+                            umb_kerr_trace(&kr[i].cr.geo.kerr, &o, &ref[i], NULL);
                             nfall[s]++;
                         } else {
                             kx_steps[s] += ref[i].steps;
@@ -789,11 +790,11 @@ static int run_kerr(FILE *csv, FILE *md, long nk, uint64_t seed, int repeat, int
                     t_fall[s] = now() - t0;
                 }
                 for (long i = 0; i < nk; i++)
-                    gref[i] = kerr_g(&kc[kr[i].ctx], &kr[i].cr.kray, &ref[i]);
+                    gref[i] = kerr_g(&kc[kr[i].ctx], &kr[i].cr.geo.kerr, &ref[i]);
             }
             double *go = t == NKTOLS - 1 ? gnum : gout;
             for (long i = 0; i < nk; i++)
-                go[i] = kerr_g(&kc[kr[i].ctx], &kr[i].cr.kray, &out[i]);
+                go[i] = kerr_g(&kc[kr[i].ctx], &kr[i].cr.geo.kerr, &out[i]);
             compare_set(ref, out, gref, go, 0, nk, &mall[t], scratch);
             for (int s = 0; s < NKSPINS; s++)
                 compare_set(ref, out, gref, go, lo[s], lo[s + 1], &mspin[t][s], scratch);
@@ -904,23 +905,23 @@ static int run_kerr(FILE *csv, FILE *md, long nk, uint64_t seed, int repeat, int
     long fall0 = 0;
     {
         for (long i = 0; i < n0; i++)
-            umb_trace(&kz[i].sr.ray, &k0[kz[i].ctx].aopts, &cref[i]);
+            umb_trace(&kz[i].sr.geo.schw, &k0[kz[i].ctx].aopts, &cref[i]);
         const double t0 = now();
         for (long i = 0; i < n0; i++)
             refused0[i] =
-                umb_kx_trace(&kz[i].cr.kray, &k0[kz[i].ctx].kopts, &cres[i], NULL) != 0;
+                umb_kx_trace(&kz[i].cr.geo.kerr, &k0[kz[i].ctx].kopts, &cres[i], NULL) != 0;
         const double t_k0 = now() - t0;
         for (long i = 0; i < n0; i++) {
             const kcam_ctx *c = &k0[kz[i].ctx];
             if (refused0[i]) { /* as the rays above */
-                umb_kerr_trace(&kz[i].cr.kray, &c->kopts, &cres[i], NULL);
+                umb_kerr_trace(&kz[i].cr.geo.kerr, &c->kopts, &cres[i], NULL);
                 fall0++;
             }
-            gout[i] = kerr_g(c, &kz[i].cr.kray, &cres[i]);
+            gout[i] = kerr_g(c, &kz[i].cr.geo.kerr, &cres[i]);
             gcref[i] = NAN;
             if (cref[i].hit == UMB_HIT_DISK) { /* as render.c at spin 0 */
-                const double b = kz[i].sr.ray.b;
-                const umb_disk_photon p = {1.0, kz[i].sr.lambda, b * b, c->cam.nu_obs};
+                const double b = kz[i].sr.geo.schw.b;
+                const umb_disk_photon p = {1.0, kz[i].sr.geo.lambda, b * b, c->cam.nu_obs};
                 gcref[i] = umb_disk_redshift(&c->disk, cref[i].r_hit, &p,
                                              !cref[i].outgoing_at_hit, NULL);
             }
@@ -955,10 +956,10 @@ static int run_kerr(FILE *csv, FILE *md, long nk, uint64_t seed, int repeat, int
                 const kcam_ctx *c = &kc[kr[i].ctx];
                 umb_trace_result b;
                 const double t0 = now();
-                bl_trace(&kr[i].cr.kray, &c->kopts, KERR_NUM_TOL, 1, 3000000, &b);
+                bl_trace(&kr[i].cr.geo.kerr, &c->kopts, KERR_NUM_TOL, 1, 3000000, &b);
                 if (b.hit == UMB_HIT_UNRESOLVED) {
                     /* phi out of the error control (it diverges at the horizon): class only */
-                    bl_trace(&kr[i].cr.kray, &c->kopts, KERR_NUM_TOL, 0, 3000000, &b);
+                    bl_trace(&kr[i].cr.geo.kerr, &c->kopts, KERR_NUM_TOL, 0, 3000000, &b);
                     b.dir_valid = 0;
                     bl_nophi++;
                 }
@@ -971,7 +972,7 @@ static int run_kerr(FILE *csv, FILE *md, long nk, uint64_t seed, int repeat, int
                 bl_fall += refused[i];
                 cref[nbl] = b;
                 cres[nbl] = ref[i];
-                gcref[nbl] = kerr_g(c, &kr[i].cr.kray, &b);
+                gcref[nbl] = kerr_g(c, &kr[i].cr.geo.kerr, &b);
                 gout[nbl] = gref[i];
                 nbl++;
             }
