@@ -421,13 +421,16 @@ static void angular_integrals(const umb_kx_orbit *o, double t, double x, double 
     /* B - eta t^2 = B (1 - t^2) + (B - eta) t^2, both terms >= 0 */
     const double p = x + o->p_pole * t2;
     *gphi = o->lambda != 0.0 && t != 0.0 ? *g + o->eta / 3.0 * t3 * umb_carlson_rj(x, y, B, p) : *g;
-    *gt = t != 0.0 && o->eta * A > 0.0 ? o->eta * o->a * o->a / 3.0 * t3 * umb_carlson_rd(x, y, B)
-                                       : 0.0;
+    /* only the time needs gt (its R_D is a sixth of a ray's cost otherwise) */
+    *gt = (o->want & UMB_KX_TIME) && t != 0.0 && o->eta * A > 0.0
+              ? o->eta * o->a * o->a / 3.0 * t3 * umb_carlson_rd(x, y, B)
+              : 0.0;
 }
 
 /* The cumulative angular integrals from v = 0 to phase v: 2j complete halves plus the
  * incomplete rest (both integrands even about every turning point). */
-static void angular_cumulative(const umb_kx_orbit *o, double v, double *gphi, double *gt)
+static void angular_cumulative(const umb_kx_orbit *o, double v, double *gphi, double *gt,
+                               double *sd_v)
 {
     const double kk = o->kk_th;
     const double j = floor((v + kk) / (2.0 * kk));
@@ -440,6 +443,10 @@ static void angular_cumulative(const umb_kx_orbit *o, double v, double *gphi, do
         umb_jacobi(w, o->m_th, o->m1_th, kk, &sn, &cn, &dn);
         t = fmax(-1.0, fmin(1.0, sqrt(o->m1_th) * sn / dn));
         x = o->big_b * (cn / dn) * (cn / dn);
+        if (sd_v) /* sd v itself: sn(w + 2K j) = (-1)^j sn w, dn 2K-periodic */
+            *sd_v = (fmod(j, 2.0) == 0.0 ? 1.0 : -1.0) * sn / dn;
+    } else if (sd_v) {
+        *sd_v = 0.0;
     }
     double g, gp, gtt;
     angular_integrals(o, t, x, &g, &gp, &gtt);
@@ -706,32 +713,43 @@ static double tortoise(const umb_kx_orbit *o, double r)
     return r + log(0.25 * (r - o->rp) * (r - o->rm)) - 2.0 * at / x;
 }
 
-int umb_kx_crossing(const umb_kx_orbit *o, int n, double *sigma, double *r, double *phi,
-                    double *t)
+/* The n-th crossing's Mino time, r, and the radial phase w with its Jacobi functions (kept
+ * for its phi and t); 0 if the ray ends first. */
+typedef struct {
+    double s, r, w, sn, cn, dn;
+} crossing_pt;
+
+static int crossing_at(const umb_kx_orbit *o, int n, crossing_pt *c)
 {
     if (!o->polar_motion)
         return 0;
     const double kk = o->kk_th;
-    const double j0 = o->j_first;
-    const double v = 2.0 * kk * (j0 + n);
     const double s = (o->dv_first + 2.0 * kk * n) / o->c_th;
     if (!(s < o->sigma_end))
         return 0;
-    *sigma = s;
-    double sn, cn, dn;
-    const double w = o->w_start + o->dirw * o->c_r * s;
-    *r = radius_at_phase(o, w, &sn, &cn, &dn);
+    c->s = s;
+    c->w = o->w_start + o->dirw * o->c_r * s;
+    c->r = radius_at_phase(o, c->w, &c->sn, &c->cn, &c->dn);
     if (o->from_inf && s < 1e-5) {
         /* right after a start at infinity the phase has lost sigma to rounding: u(sigma) by
          * its series from u'' = U'(u)/2, u(0) = 0, u'(0) = 1: u = sigma + (2c - K) sigma^3 / 6,
          * c = a (a - lambda), K = eta + (lambda - a)^2 (error ~sigma^5, below 1e-16 of u) */
         const double cc = o->a * (o->a - o->lambda);
         const double kq = o->eta + (o->lambda - o->a) * (o->lambda - o->a);
-        *r = 1.0 / (s * (1.0 + (2.0 * cc - kq) * s * s / 6.0));
+        c->r = 1.0 / (s * (1.0 + (2.0 * cc - kq) * s * s / 6.0));
     }
+    return 1;
+}
+
+/* phi and t (either may be NULL) at the n-th crossing c. */
+static void crossing_phi_t(const umb_kx_orbit *o, int n, const crossing_pt *c, double *phi,
+                           double *t)
+{
+    const double kk = o->kk_th, j0 = o->j_first, s = c->s, w = c->w;
     if (phi && !(o->want & UMB_KX_PHI))
         *phi = NAN;
     else if (phi) {
+        const double v = 2.0 * kk * (j0 + n);
         const double gphi_v = 2.0 * (j0 + n) * o->gphi_half;
         *phi = angular_phi(o, v, o->dv_first + 2.0 * kk * n, gphi_v) - radial_phi(o, w);
     }
@@ -743,13 +761,23 @@ int umb_kx_crossing(const umb_kx_orbit *o, int n, double *sigma, double *r, doub
          * error O(sigma^2) */
         const double kq = o->eta + (o->lambda - o->a) * (o->lambda - o->a);
         const double rate = 0.5 * kq + o->a * o->lambda - o->a * o->a * o->sin2_o;
-        *t = -(rate * s - tortoise(o, *r));
+        *t = -(rate * s - tortoise(o, c->r));
     } else if (t) {
         const double gt_v = 2.0 * (j0 + n) * o->gt_half;
-        const double tb = radial_time(o, w, sn, cn, dn) + o->t_lin * s - o->t_start +
+        const double tb = radial_time(o, w, c->sn, c->cn, c->dn) + o->t_lin * s - o->t_start +
                           (gt_v - o->gt_start);
         *t = -tb;
     }
+}
+
+int umb_kx_crossing(const umb_kx_orbit *o, int n, double *sigma, double *r, double *phi,
+                    double *t)
+{
+    crossing_pt c;
+    if (!crossing_at(o, n, &c))
+        return 0;
+    *sigma = c.s, *r = c.r;
+    crossing_phi_t(o, n, &c, phi, t);
     return 1;
 }
 
@@ -768,16 +796,32 @@ int umb_kx_escape_direction(const umb_kx_orbit *o, double *theta, double *phi)
 {
     if (!o->escapes)
         return -1;
-    double mu = 0.0;
+    const int want_phi = (o->want & UMB_KX_PHI) && !(o->eta < 0.0);
+    const double v = o->polar_motion ? o->v_start + o->c_th * o->sigma_end : o->sigma_end;
+    double mu = 0.0, gphi = 0.0;
     if (o->polar_motion) {
-        double sn, cn, dn;
-        const double v = o->v_start + o->c_th * o->sigma_end;
-        umb_jacobi(v, o->m_th, o->m1_th, o->kk_th, &sn, &cn, &dn);
+        double sdv;
+        if (want_phi && o->lambda != 0.0) { /* one Jacobi evaluation for theta and phi */
+            double gt;
+            angular_cumulative(o, v, &gphi, &gt, &sdv);
+        } else {
+            double sn, cn, dn;
+            umb_jacobi(v, o->m_th, o->m1_th, o->kk_th, &sn, &cn, &dn);
+            sdv = sn / dn;
+        }
         /* cos theta = sqrt(u+) t, t = sqrt(m1) sd v; u+ m1 = eta / (A + B) */
-        mu = fmax(-1.0, fmin(1.0, sqrt(o->eta / (o->big_a + o->big_b)) * sn / dn));
+        mu = fmax(-1.0, fmin(1.0, sqrt(o->eta / (o->big_a + o->big_b)) * sdv));
     }
     *theta = acos(mu);
-    *phi = umb_kx_phi(o, o->sigma_end);
+    if (!want_phi) {
+        *phi = NAN;
+        return 0;
+    }
+    /* the radial antiderivative is odd in w: an orbit that ends at minus its start's phase
+     * (from infinity through r4 back to it) needs no second evaluation */
+    const double pr_end = o->w_end == -o->w_start ? -o->phir_start : radial_phi_at(o, o->w_end);
+    *phi = angular_phi(o, v, o->c_th * o->sigma_end, gphi) -
+           o->dirw * (pr_end - o->phir_start) / o->c_r;
     return 0;
 }
 
@@ -788,7 +832,7 @@ double umb_kx_phi(const umb_kx_orbit *o, double sigma)
     const double v = o->polar_motion ? o->v_start + o->c_th * sigma : sigma;
     double gphi = 0.0, gt;
     if (o->polar_motion && o->lambda != 0.0)
-        angular_cumulative(o, v, &gphi, &gt);
+        angular_cumulative(o, v, &gphi, &gt, NULL);
     const double w = o->w_start + o->dirw * o->c_r * sigma;
     return angular_phi(o, v, o->c_th * sigma, gphi) - radial_phi(o, w);
 }
@@ -1173,7 +1217,7 @@ double umb_kx_time(const umb_kx_orbit *o, double sigma)
     umb_jacobi(w, o->m, o->m1, o->kk, &sn, &cn, &dn);
     double gt = 0.0, gphi;
     if (o->polar_motion && o->eta * o->big_a > 0.0)
-        angular_cumulative(o, o->v_start + o->c_th * sigma, &gphi, &gt);
+        angular_cumulative(o, o->v_start + o->c_th * sigma, &gphi, &gt, NULL);
     return -(radial_time(o, w, sn, cn, dn) + o->t_lin * sigma - o->t_start + (gt - o->gt_start));
 }
 
@@ -1196,20 +1240,21 @@ int umb_kx_trace(const umb_kerr_ray *ray, const umb_trace_opts *opts, umb_trace_
     const double r0 = res->rmin;
     const int n = umb_kx_crossing_count(&o);
     for (int k = 0; k < n; k++) {
-        double s, r;
+        crossing_pt c;
         if (res->steps >= opts->max_steps) { /* as analytic.c: evaluations capped like steps */
             res->hit = UMB_HIT_UNRESOLVED;
             return 0;
         }
-        if (!umb_kx_crossing(&o, k, &s, &r, NULL, NULL))
+        if (!crossing_at(&o, k, &c))
             break;
+        const double s = c.s, r = c.r;
         res->steps++;
         if (det->n_cross < UMB_KERR_CROSS_MAX)
             det->r_cross[det->n_cross++] = r;
         if (!(opts->disk && r >= opts->r_in && r <= opts->r_out))
             continue;
         double phi, t;
-        umb_kx_crossing(&o, k, &s, &r, &phi, opts->need_time ? &t : NULL);
+        crossing_phi_t(&o, k, &c, &phi, opts->need_time ? &t : NULL);
         res->hit = UMB_HIT_DISK;
         res->order = k;
         res->r_hit = r;
