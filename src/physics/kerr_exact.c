@@ -457,7 +457,13 @@ static void angular_cumulative(const umb_kx_orbit *o, double v, double *gphi, do
 /* ---------------------------------------------------------------------------------------- */
 /* Set-up                                                                                    */
 
-static void time_setup(umb_kx_orbit *o);
+typedef struct {
+    double p, m;
+} horizon_pis;
+static void time_setup(umb_kx_orbit *o, double sn, double cn, double dn, const horizon_pis *h);
+static void start_point(const umb_kx_orbit *o, double *sn, double *cn, double *dn);
+static horizon_pis radial_pis(const umb_kx_orbit *o, double w, double sn, double cn, double dn);
+static double radial_phi_of(const umb_kx_orbit *o, const horizon_pis *h);
 
 /* r+ - r- below this (|a| > 1 - 5e-11) and the partial fractions over r+ and r- of the phi
  * and t rates, each of size 1/(r+ - r-), cancel to worse than ~1e-10 (measured against the
@@ -474,8 +480,18 @@ int umb_kx_orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray, unsigned want)
     if (orbit_init(o, ray) != 0)
         return -1;
     o->phir_start = 0.0;
-    if ((want & UMB_KX_PHI) && o->roots.cls != UMB_KX_COMPLEX4)
-        o->phir_start = radial_phi_at(o, o->w_start);
+    if ((want & (UMB_KX_PHI | UMB_KX_TIME)) && o->roots.cls != UMB_KX_COMPLEX4) {
+        /* phi and t share the start's Jacobi functions and its two horizon integrals */
+        double sn, cn, dn;
+        start_point(o, &sn, &cn, &dn);
+        horizon_pis h = {0.0, 0.0};
+        if (o->a != 0.0)
+            h = radial_pis(o, o->w_start, sn, cn, dn);
+        if (want & UMB_KX_PHI)
+            o->phir_start = radial_phi_of(o, &h);
+        if (want & UMB_KX_TIME)
+            time_setup(o, sn, cn, dn, &h);
+    }
     /* an exact double root (K infinite), or anything else the formulas could not represent */
     const double v[] = {o->kk, o->c_r, o->w_start, o->w_end, o->sigma_end, o->t_lin, o->t_start,
                         o->phir_start,
@@ -599,8 +615,6 @@ radial_done:
     o->sigma_end = fmax(0.0, o->dirw * (o->w_end - o->w_start) / o->c_r);
     o->from_inf = isinf(r_o);
     o->t_lin = o->t_start = 0.0;
-    if (o->want & UMB_KX_TIME)
-        time_setup(o);
 
     /* Angular set-up */
     double up, A, B;
@@ -702,7 +716,8 @@ static double angular_phi(const umb_kx_orbit *o, double v, double dv, double gph
     return o->phi_dep + UMB_PI * passes;
 }
 
-static double radial_time(const umb_kx_orbit *o, double w, double sn, double cn, double dn);
+static double radial_time(const umb_kx_orbit *o, double w, double sn, double cn, double dn,
+                          const horizon_pis *h);
 
 /* kerr.c's tortoise radius, r_* = r + ln(Delta/4) - (2/kappa) atanh(kappa/(r - 1)),
  * kappa = sqrt(1 - a^2), normalised so that r_* - r - 2 ln(r/2) -> 0 at infinity. */
@@ -746,12 +761,18 @@ static void crossing_phi_t(const umb_kx_orbit *o, int n, const crossing_pt *c, d
                            double *t)
 {
     const double kk = o->kk_th, j0 = o->j_first, s = c->s, w = c->w;
+    const int want_phi = phi && (o->want & UMB_KX_PHI);
+    const int want_t = t && (o->want & UMB_KX_TIME) && !(o->from_inf && s < 1e-5);
+    horizon_pis h = {0.0, 0.0};
+    if (o->a != 0.0 && (want_phi || want_t)) /* once for both */
+        h = radial_pis(o, w, c->sn, c->cn, c->dn);
     if (phi && !(o->want & UMB_KX_PHI))
         *phi = NAN;
     else if (phi) {
         const double v = 2.0 * kk * (j0 + n);
         const double gphi_v = 2.0 * (j0 + n) * o->gphi_half;
-        *phi = angular_phi(o, v, o->dv_first + 2.0 * kk * n, gphi_v) - radial_phi(o, w);
+        *phi = angular_phi(o, v, o->dv_first + 2.0 * kk * n, gphi_v) -
+               o->dirw * (radial_phi_of(o, &h) - o->phir_start) / o->c_r;
     }
     if (t && !(o->want & UMB_KX_TIME)) {
         *t = NAN;
@@ -764,7 +785,7 @@ static void crossing_phi_t(const umb_kx_orbit *o, int n, const crossing_pt *c, d
         *t = -(rate * s - tortoise(o, c->r));
     } else if (t) {
         const double gt_v = 2.0 * (j0 + n) * o->gt_half;
-        const double tb = radial_time(o, w, c->sn, c->cn, c->dn) + o->t_lin * s - o->t_start +
+        const double tb = radial_time(o, w, c->sn, c->cn, c->dn, &h) + o->t_lin * s - o->t_start +
                           (gt_v - o->gt_start);
         *t = -tb;
     }
@@ -996,6 +1017,32 @@ static double pi_inner(const umb_kx_orbit *o, double w, double sn, double cn, do
     return -w / (rs - q->r1) + r21 * pi_any(o, n, sn, cn, dn) / ((q->r2 - rs) * (rs - q->r1));
 }
 
+/* The horizon integrals int_0^w dw' / (r - r+-) at one point (a != 0): both phi and t need
+ * them (each an R_J), so they are evaluated once per point. */
+static horizon_pis radial_pis(const umb_kx_orbit *o, double w, double sn, double cn, double dn)
+{
+    horizon_pis h;
+    if (o->roots.cls == UMB_KX_COMPLEX2)
+        h.p = pi_complex(o, w, sn, cn, dn, o->rp), h.m = pi_complex(o, w, sn, cn, dn, o->rm);
+    else if (o->inner)
+        h.p = pi_inner(o, w, sn, cn, dn, o->rp), h.m = pi_inner(o, w, sn, cn, dn, o->rm);
+    else
+        h.p = pi_real(o, w, sn, cn, dn, o->rp), h.m = pi_real(o, w, sn, cn, dn, o->rm);
+    return h;
+}
+
+/* The radial phi antiderivative from the horizon integrals:
+ * a (2 r - a lambda) / Delta = d+ / (r - r+) + d- / (r - r-) (GLa B1); 0 at a = 0. */
+static double radial_phi_of(const umb_kx_orbit *o, const horizon_pis *h)
+{
+    if (o->a == 0.0)
+        return 0.0;
+    const double a = o->a, lam = o->lambda, rp = o->rp, rm = o->rm;
+    const double dp = a * (2.0 * rp - a * lam) / (rp - rm);
+    const double dm = -a * (2.0 * rm - a * lam) / (rp - rm);
+    return dp * h->p + dm * h->m;
+}
+
 static double radial_phi_at(const umb_kx_orbit *o, double w)
 {
     if (o->roots.cls == UMB_KX_COMPLEX4)
@@ -1004,15 +1051,8 @@ static double radial_phi_at(const umb_kx_orbit *o, double w)
         return 0.0;
     double sn, cn, dn;
     umb_jacobi(w, o->m, o->m1, o->kk, &sn, &cn, &dn);
-    const double a = o->a, lam = o->lambda, rp = o->rp, rm = o->rm;
-    /* a (2 r - a lambda) / Delta = d+ / (r - r+) + d- / (r - r-) (GLa B1) */
-    const double dp = a * (2.0 * rp - a * lam) / (rp - rm);
-    const double dm = -a * (2.0 * rm - a * lam) / (rp - rm);
-    if (o->roots.cls == UMB_KX_COMPLEX2)
-        return dp * pi_complex(o, w, sn, cn, dn, rp) + dm * pi_complex(o, w, sn, cn, dn, rm);
-    if (o->inner)
-        return dp * pi_inner(o, w, sn, cn, dn, rp) + dm * pi_inner(o, w, sn, cn, dn, rm);
-    return dp * pi_real(o, w, sn, cn, dn, rp) + dm * pi_real(o, w, sn, cn, dn, rm);
+    const horizon_pis h = radial_pis(o, w, sn, cn, dn);
+    return radial_phi_of(o, &h);
 }
 
 static double radial_phi(const umb_kx_orbit *o, double w)
@@ -1046,7 +1086,8 @@ static double radial_phi(const umb_kx_orbit *o, double w)
  * and R_C(x, y) = ln(4x/y)/(2 sqrt x) + o(1) as y -> 0, whose r_s-dependence, 2 ln(r_s - r3),
  * cancels the 2 ln(r_s/2) of r_* exactly (the coefficient sn/(cn dn) r43/c_r is 2 at w_inf).
  */
-static double radial_time_real(const umb_kx_orbit *o, double w, double sn, double cn, double dn)
+static double radial_time_real(const umb_kx_orbit *o, double w, double sn, double cn, double dn,
+                            const horizon_pis *h)
 {
     const umb_kx_roots *q = &o->roots;
     const double r31 = q->r3 - q->r1, r32 = q->r3 - q->r2, r41 = q->r4 - q->r1, r43 = q->r4 - q->r3;
@@ -1061,7 +1102,7 @@ static double radial_time_real(const umb_kx_orbit *o, double w, double sn, doubl
         const double a = o->a, lam = o->lambda, rp = o->rp, rm = o->rm;
         const double cpl = 2.0 * rp * (2.0 * rp - a * lam) / (rp - rm);
         const double cmi = -2.0 * rm * (2.0 * rm - a * lam) / (rp - rm);
-        sum += cpl * pi_real(o, w, sn, cn, dn, rp) + cmi * pi_real(o, w, sn, cn, dn, rm);
+        sum += cpl * h->p + cmi * h->m;
     } else {
         sum += 8.0 * pi_real(o, w, sn, cn, dn, 2.0); /* c_+ = 2 r+ (2 r+)/r+ = 8 at a = 0 */
     }
@@ -1079,7 +1120,7 @@ static double radial_time_real(const umb_kx_orbit *o, double w, double sn, doubl
  * out, for the start at infinity to substitute.
  */
 static double radial_time_complex(const umb_kx_orbit *o, double w, double sn, double cn, double dn,
-                                  double *lcoef)
+                                  const horizon_pis *h, double *lcoef)
 {
     /* with lcoef (the start at infinity) the boundary term r'/(r - r1), infinite there, is
      * left out too */
@@ -1097,7 +1138,7 @@ static double radial_time_complex(const umb_kx_orbit *o, double w, double sn, do
         const double a = o->a, lam = o->lambda, rp = o->rp, rm = o->rm;
         const double cpl = 2.0 * rp * (2.0 * rp - a * lam) / (rp - rm);
         const double cmi = -2.0 * rm * (2.0 * rm - a * lam) / (rp - rm);
-        sum += cpl * pi_complex(o, w, sn, cn, dn, rp) + cmi * pi_complex(o, w, sn, cn, dn, rm);
+        sum += cpl * h->p + cmi * h->m;
     } else {
         sum += 8.0 * pi_complex(o, w, sn, cn, dn, 2.0);
     }
@@ -1110,7 +1151,8 @@ static double radial_time_complex(const umb_kx_orbit *o, double w, double sn, do
  * int dw/(r - r1) = (w - (r32/r31) int sn^2)/r21; r = r1 + r21 / (1 - c sn^2), c = r32/r31 < 1,
  * so int r dw = r1 w + r21 Pi(c; am w); r'/(r - r1) = dw/dsigma 2 c sn cn dn / (1 - c sn^2).
  * The camera is always at finite r here. */
-static double radial_time_inner(const umb_kx_orbit *o, double w, double sn, double cn, double dn)
+static double radial_time_inner(const umb_kx_orbit *o, double w, double sn, double cn, double dn,
+                            const horizon_pis *h)
 {
     const umb_kx_roots *q = &o->roots;
     const double r31 = q->r3 - q->r1, r32 = q->r3 - q->r2, r41 = q->r4 - q->r1, r21 = q->r2 - q->r1;
@@ -1123,25 +1165,48 @@ static double radial_time_inner(const umb_kx_orbit *o, double w, double sn, doub
         const double a = o->a, lam = o->lambda, rp = o->rp, rm = o->rm;
         const double cpl = 2.0 * rp * (2.0 * rp - a * lam) / (rp - rm);
         const double cmi = -2.0 * rm * (2.0 * rm - a * lam) / (rp - rm);
-        sum += cpl * pi_inner(o, w, sn, cn, dn, rp) + cmi * pi_inner(o, w, sn, cn, dn, rm);
+        sum += cpl * h->p + cmi * h->m;
     } else {
         sum += 8.0 * pi_inner(o, w, sn, cn, dn, 2.0);
     }
     return hd + o->dirw * sum / o->c_r;
 }
 
-static double radial_time(const umb_kx_orbit *o, double w, double sn, double cn, double dn)
+static double radial_time(const umb_kx_orbit *o, double w, double sn, double cn, double dn,
+                          const horizon_pis *h)
 {
     if (o->roots.cls == UMB_KX_COMPLEX4)
         return NAN;
     if (o->inner)
-        return radial_time_inner(o, w, sn, cn, dn);
+        return radial_time_inner(o, w, sn, cn, dn, h);
     if (o->roots.cls == UMB_KX_COMPLEX2)
-        return radial_time_complex(o, w, sn, cn, dn, NULL);
-    return radial_time_real(o, w, sn, cn, dn);
+        return radial_time_complex(o, w, sn, cn, dn, h, NULL);
+    return radial_time_real(o, w, sn, cn, dn, h);
 }
 
-static void time_setup(umb_kx_orbit *o)
+/* The Jacobi functions at the start phase: at infinity from the roots (no inversion; the
+ * time's regularised start needs exactly these), else by umb_jacobi. */
+static void start_point(const umb_kx_orbit *o, double *sn, double *cn, double *dn)
+{
+    const umb_kx_roots *q = &o->roots;
+    if (o->from_inf && q->cls == UMB_KX_COMPLEX2) {
+        const double A = o->aa, B = o->bb, del = B + A;
+        *cn = (A - B) / del, *sn = 2.0 * sqrt(A * B) / del;
+        *dn = sqrt(*cn * *cn + o->m1 * *sn * *sn);
+        return;
+    }
+    if (o->from_inf && (q->cls == UMB_KX_FALL || q->cls == UMB_KX_TURN)) {
+        /* sn^2 = r31/r41, cn^2 = r43/r41, dn^2 = r43/r42 (w_start = w_inf > 0) */
+        const double r31 = q->r3 - q->r1, r41 = q->r4 - q->r1, r42 = q->r4 - q->r2,
+                     r43 = q->r4 - q->r3;
+        *sn = sqrt(r31 / r41), *cn = sqrt(r43 / r41), *dn = sqrt(r43 / r42);
+        return;
+    }
+    umb_jacobi(o->w_start, o->m, o->m1, o->kk, sn, cn, dn);
+}
+
+/* sn, cn, dn: start_point's; h: the horizon integrals there. */
+static void time_setup(umb_kx_orbit *o, double sn, double cn, double dn, const horizon_pis *h)
 {
     const umb_kx_roots *q = &o->roots;
     if (o->roots.cls == UMB_KX_COMPLEX4) { /* nothing to time: no crossings */
@@ -1152,10 +1217,8 @@ static void time_setup(umb_kx_orbit *o)
         const double A = o->aa, B = o->bb;
         const double beta = B * q->r2 + A * q->r1, del = B + A;
         o->t_lin = q->r1 * q->r1 + 2.0 * beta / del + 4.0;
-        double sn, cn, dn;
-        umb_jacobi(o->w_start, o->m, o->m1, o->kk, &sn, &cn, &dn);
         if (!o->from_inf) {
-            o->t_start = radial_time(o, o->w_start, sn, cn, dn);
+            o->t_start = radial_time(o, o->w_start, sn, cn, dn, h);
             return;
         }
         /* at infinity: cn = (A - B)/(A + B), sn = 2 sqrt(A B)/(A + B); r'/(r - r1) -> -r - r1
@@ -1163,13 +1226,11 @@ static void time_setup(umb_kx_orbit *o)
          * -ln|1 - n sn^2| = -ln|1 - nu0 cn| - ln|1 + nu0 cn| + ln|nu0^2 - 1|, with
          * 1 + nu0 cn = D/(B - A) = 2 A B r21 / ((B - A)(B + A)(r - beta/delta)) and 1 - nu0 cn = 2
          * there, is ln(r_s) plus Lreg; lcoef ln(r_s) cancels r_*'s 2 ln r_s (lcoef = -2). */
-        cn = (A - B) / del, sn = 2.0 * sqrt(A * B) / del;
-        dn = sqrt(cn * cn + o->m1 * sn * sn);
         double lcoef;
         const double r21 = q->r2 - q->r1, gam = B - A, nu0 = del / gam;
         const double lreg = -log(2.0) - log(fabs(2.0 * A * B * r21 / (gam * del))) +
                             log(fabs(nu0 * nu0 - 1.0));
-        const double rest = radial_time_complex(o, o->w_start, sn, cn, dn, &lcoef);
+        const double rest = radial_time_complex(o, o->w_start, sn, cn, dn, h, &lcoef);
         /* lim [t_rad(w_s) + r_*(r_s)]: -r_s - r1 + rest + lcoef (lreg + ln r_s) + r_s
          * + 2 ln(r_s / 2) */
         o->t_start = -q->r1 + rest + lcoef * lreg - 2.0 * log(2.0);
@@ -1177,15 +1238,13 @@ static void time_setup(umb_kx_orbit *o)
     }
     o->t_lin = o->inner ? q->r1 * q->r1 + 2.0 * q->r1 + 4.0 : q->r3 * q->r3 + 2.0 * q->r3 + 4.0;
     if (!o->from_inf) {
-        double sn, cn, dn;
-        umb_jacobi(o->w_start, o->m, o->m1, o->kk, &sn, &cn, &dn);
-        o->t_start = radial_time(o, o->w_start, sn, cn, dn);
+        o->t_start = radial_time(o, o->w_start, sn, cn, dn, h);
         return;
     }
     /* at infinity: sn^2 = r31/r41, cn^2 = r43/r41, dn^2 = r43/r42 */
     const double r31 = q->r3 - q->r1, r32 = q->r3 - q->r2, r41 = q->r4 - q->r1,
                  r42 = q->r4 - q->r2, r43 = q->r4 - q->r3;
-    const double s2 = r31 / r41, c2 = r43 / r41, d2 = r43 / r42, sn = sqrt(s2), s3 = s2 * sn;
+    const double s2 = r31 / r41, c2 = r43 / r41, d2 = r43 / r42, s3 = s2 * sn;
     const double cp = r41 / r31, w = o->w_start, mn = o->m / cp;
     const double pe = w - cp * s3 * umb_carlson_rd(c2, d2, 1.0) / 3.0;
     /* Pi(c') less its logarithm: F - Pi(m/c'), then the finite part of the R_C term */
@@ -1195,11 +1254,9 @@ static void time_setup(umb_kx_orbit *o)
         const double a = o->a, lam = o->lambda, rp = o->rp, rm = o->rm;
         const double cpl = 2.0 * rp * (2.0 * rp - a * lam) / (rp - rm);
         const double cmi = -2.0 * rm * (2.0 * rm - a * lam) / (rp - rm);
-        /* pi_real needs cn, dn >= 0 on [0, K): the start phase w_inf */
-        sum += cpl * pi_real(o, w, sn, sqrt(c2), sqrt(d2), rp) +
-               cmi * pi_real(o, w, sn, sqrt(c2), sqrt(d2), rm);
+        sum += cpl * h->p + cmi * h->m;
     } else {
-        sum += 8.0 * pi_real(o, w, sn, sqrt(c2), sqrt(d2), 2.0);
+        sum += 8.0 * pi_real(o, w, sn, cn, dn, 2.0);
     }
     /* 2 r43/c_r sn/(2 cn dn) ln(4 cn^2 dn^2 / (1 - m sn^2/c')) - 2 ln r43 (the r43 of the pole
      * 1 - c' sn^2 = r43/(r - r3)), combined with cn^2 dn^2 = r43^2/(r41 r42); then + 2 ln 2 from
@@ -1215,10 +1272,13 @@ double umb_kx_time(const umb_kx_orbit *o, double sigma)
     double sn, cn, dn;
     const double w = o->w_start + o->dirw * o->c_r * sigma;
     umb_jacobi(w, o->m, o->m1, o->kk, &sn, &cn, &dn);
+    horizon_pis h = {0.0, 0.0};
+    if (o->a != 0.0)
+        h = radial_pis(o, w, sn, cn, dn);
     double gt = 0.0, gphi;
     if (o->polar_motion && o->eta * o->big_a > 0.0)
         angular_cumulative(o, o->v_start + o->c_th * sigma, &gphi, &gt, NULL);
-    return -(radial_time(o, w, sn, cn, dn) + o->t_lin * sigma - o->t_start + (gt - o->gt_start));
+    return -(radial_time(o, w, sn, cn, dn, &h) + o->t_lin * sigma - o->t_start + (gt - o->gt_start));
 }
 
 /* ---------------------------------------------------------------------------------------- */
