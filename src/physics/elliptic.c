@@ -38,10 +38,11 @@ double umb_carlson_rf(double x, double y, double z)
     return (1.0 - e2 / 10.0 + e3 / 14.0 + e2 * e2 / 24.0 - 3.0 * e2 * e3 / 44.0) / sqrt(a);
 }
 
-/* sn, cn, dn by the arithmetic-geometric mean (Abramowitz and Stegun 16.4.2-16.4.3): a0 = 1,
- * b0 = k', c0 = k; phi_N = 2^N a_N w; phi_{n-1} = (phi_n + asin(c_n sin(phi_n) / a_n)) / 2;
- * sn = sin phi_0, cn = cos phi_0. c_{n+1} = c_n^2 / (4 a_{n+1}) avoids the cancellation in
- * (a_n - b_n)/2; dn = sqrt(cn^2 + m1 sn^2) avoids the one in 1 - m sn^2. */
+/* sn, cn, dn by the arithmetic-geometric mean in Bulirsch's (1965) form: the AGM of 1 and k'
+ * (a_n, b_n), then one sin/cos of the scaled argument and a rational descent back to
+ * modulus k, c_{n-1} = c_n ... (no inverse sine per level, as Abramowitz and Stegun 16.4 has;
+ * the same limit). The AGM stops where |a_n - b_n| <= 1e-8 a_n: one more mean would agree
+ * to ~1e-17, below rounding (quadratic convergence). */
 static void jacobi_agm(double w, double m, double m1, double *sn, double *cn, double *dn)
 {
     if (m <= 0.0) {
@@ -52,22 +53,37 @@ static void jacobi_agm(double w, double m, double m1, double *sn, double *cn, do
         *sn = tanh(w), *cn = *dn = 1.0 / cosh(w);
         return;
     }
-    double a[40], c[40];
-    a[0] = 1.0;
-    c[0] = sqrt(m);
-    double bn = sqrt(m1);
-    int n = 0;
-    while (n < 39 && c[n] > DBL_EPSILON * a[n]) {
-        const double an = 0.5 * (a[n] + bn);
-        bn = sqrt(a[n] * bn);
-        c[n + 1] = 0.25 * c[n] * c[n] / an;
-        a[n + 1] = an;
-        n++;
+    double am[16], bm[16];
+    double a = 1.0, emc = m1, c = 1.0;
+    int l = 0;
+    for (int i = 0; i < 16; i++) {
+        l = i;
+        am[i] = a;
+        emc = sqrt(emc);
+        bm[i] = emc;
+        c = 0.5 * (a + emc);
+        if (fabs(a - emc) <= 1e-8 * a)
+            break;
+        emc *= a;
+        a = c;
     }
-    double phi = ldexp(a[n] * w, n);
-    for (int j = n; j >= 1; j--)
-        phi = 0.5 * (phi + asin(c[j] / a[j] * sin(phi)));
-    const double s = sin(phi), co = cos(phi);
+    const double u = w * c;
+    double s = sin(u), co = cos(u), d = 1.0;
+    if (s != 0.0) {
+        double r = co / s;
+        c *= r;
+        for (int i = l; i >= 0; i--) {
+            const double b = am[i];
+            r *= c;
+            c *= d;
+            d = (bm[i] + r) / (b + r);
+            r = c / b;
+        }
+        /* c = cot(am w) at the end, the sign of sn that of sin u: the amplitude by atan2, so
+         * that sn, cn are its sine and cosine and dn^2 + m sn^2 = 1 to rounding, as above */
+        const double phi = atan2(s >= 0.0 ? 1.0 : -1.0, s >= 0.0 ? c : -c);
+        s = sin(phi), co = cos(phi);
+    }
     *sn = s, *cn = co, *dn = sqrt(co * co + m1 * s * s);
 }
 
