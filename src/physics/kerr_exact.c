@@ -421,7 +421,9 @@ static void angular_integrals(const umb_kx_orbit *o, double t, double x, double 
     /* B - eta t^2 = B (1 - t^2) + (B - eta) t^2, both terms >= 0 */
     const double p = x + o->p_pole * t2;
     *gphi = o->lambda != 0.0 && t != 0.0 ? *g + o->eta / 3.0 * t3 * umb_carlson_rj(x, y, B, p) : *g;
-    /* only the time needs gt (its R_D is a sixth of a ray's cost otherwise) */
+    /* only the time needs gt (gt NULL: not wanted here) */
+    if (!gt)
+        return;
     *gt = (o->want & UMB_KX_TIME) && t != 0.0 && o->eta * A > 0.0
               ? o->eta * o->a * o->a / 3.0 * t3 * umb_carlson_rd(x, y, B)
               : 0.0;
@@ -449,9 +451,10 @@ static void angular_cumulative(const umb_kx_orbit *o, double v, double *gphi, do
         *sd_v = 0.0;
     }
     double g, gp, gtt;
-    angular_integrals(o, t, x, &g, &gp, &gtt);
+    angular_integrals(o, t, x, &g, &gp, gt ? &gtt : NULL);
     *gphi = 2.0 * j * o->gphi_half + gp;
-    *gt = 2.0 * j * o->gt_half + gtt;
+    if (gt)
+        *gt = 2.0 * j * o->gt_half + gtt;
 }
 
 /* ---------------------------------------------------------------------------------------- */
@@ -823,8 +826,7 @@ int umb_kx_escape_direction(const umb_kx_orbit *o, double *theta, double *phi)
     if (o->polar_motion) {
         double sdv;
         if (want_phi && o->lambda != 0.0) { /* one Jacobi evaluation for theta and phi */
-            double gt;
-            angular_cumulative(o, v, &gphi, &gt, &sdv);
+            angular_cumulative(o, v, &gphi, NULL, &sdv);
         } else {
             double sn, cn, dn;
             umb_jacobi(v, o->m_th, o->m1_th, o->kk_th, &sn, &cn, &dn);
@@ -851,9 +853,9 @@ double umb_kx_phi(const umb_kx_orbit *o, double sigma)
     if (!(o->want & UMB_KX_PHI) || o->eta < 0.0)
         return NAN; /* eta < 0: a captured vortical ray, whose angular part is not set up */
     const double v = o->polar_motion ? o->v_start + o->c_th * sigma : sigma;
-    double gphi = 0.0, gt;
+    double gphi = 0.0;
     if (o->polar_motion && o->lambda != 0.0)
-        angular_cumulative(o, v, &gphi, &gt, NULL);
+        angular_cumulative(o, v, &gphi, NULL, NULL);
     const double w = o->w_start + o->dirw * o->c_r * sigma;
     return angular_phi(o, v, o->c_th * sigma, gphi) - radial_phi(o, w);
 }
