@@ -697,6 +697,62 @@ static void report_cost(void)
            nc, N);
 }
 
+/* The shortcuts the trace takes must not change what it reports: phi and the escape direction
+ * are the same whether or not the time is asked for (the two share the start's and the hit's
+ * horizon integrals), and the escape's azimuth (taken from the start's radial integral by
+ * oddness, with one Jacobi evaluation for theta and phi) equals umb_kx_phi at the end. */
+static void test_time_leaves_phi(void)
+{
+    double worst_esc = 0.0;
+    int n_disk = 0, n_sky = 0;
+    for (int is = 0; is < 5; is++)
+        for (int k = 0; k < 400; k++) {
+            const double a = SPINS[is];
+            umb_kerr_ray ray;
+            if (k % 2 == 0) {
+                const double th = (5.0 + 85.0 * urand()) * DEG;
+                if (umb_kerr_ray_distant(a, th, 30.0 * (urand() - 0.5), 30.0 * (urand() - 0.5),
+                                         &ray) != 0)
+                    continue;
+            } else {
+                const double ct = 2.0 * urand() - 1.0, ph = 2.0 * UMB_PI * urand();
+                const double st = sqrt(1.0 - ct * ct);
+                const double n[3] = {st * cos(ph), st * sin(ph), ct};
+                if (umb_kerr_ray_zamo(a, 6.0 + 40.0 * urand(), (20.0 + 70.0 * urand()) * DEG, n,
+                                      &ray) != 0)
+                    continue;
+            }
+            umb_trace_opts opts = {0};
+            opts.max_steps = 1000, opts.disk = 1, opts.r_in = umb_kerr_horizon(a) + 0.5;
+            opts.r_out = 20.0, opts.need_escape = 1;
+            umb_trace_result r0, r1;
+            if (umb_kx_trace(&ray, &opts, &r0, NULL) != 0)
+                continue;
+            opts.need_time = 1;
+            CHECK(umb_kx_trace(&ray, &opts, &r1, NULL) == 0);
+            CHECK(r0.hit == r1.hit && r0.order == r1.order);
+            if (r0.hit == UMB_HIT_DISK) {
+                n_disk++;
+                CHECK(r0.r_hit == r1.r_hit && r0.hit_azimuth == r1.hit_azimuth);
+            }
+            if (r0.hit == UMB_HIT_SKY) {
+                n_sky++;
+                for (int c = 0; c < 3; c++)
+                    CHECK(r0.dir[c] == r1.dir[c]);
+                umb_kx_orbit o;
+                CHECK(umb_kx_orbit_init(&o, &ray, UMB_KX_PHI) == 0);
+                double th, ph;
+                CHECK(umb_kx_escape_direction(&o, &th, &ph) == 0);
+                const double e = fabs(remainder(ph - umb_kx_phi(&o, o.sigma_end), 2.0 * UMB_PI));
+                worst_esc = fmax(worst_esc, e / fmax(1.0, fabs(ph)));
+            }
+        }
+    printf("time on/off: %d disk hits, %d escapes identical; escape phi against umb_kx_phi %.1e\n",
+           n_disk, n_sky, worst_esc);
+    CHECK(n_disk > 100 && n_sky > 100);
+    CHECK(worst_esc < 1e-12);
+}
+
 int main(void)
 {
     test_roots();
@@ -704,6 +760,7 @@ int main(void)
     test_against_tracer();
     test_coverage();
     test_trace();
+    test_time_leaves_phi();
     test_schwarzschild_limit();
     report_cost();
     CHECK_DONE();
