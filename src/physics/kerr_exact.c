@@ -421,13 +421,18 @@ static void angular_integrals(const umb_kx_orbit *o, double t, double x, double 
     /* B - eta t^2 = B (1 - t^2) + (B - eta) t^2, both terms >= 0 */
     const double p = x + o->p_pole * t2;
     *gphi = o->lambda != 0.0 && t != 0.0 ? *g + o->eta / 3.0 * t3 * umb_carlson_rj(x, y, B, p) : *g;
-    *gt = t != 0.0 && o->eta * A > 0.0 ? o->eta * o->a * o->a / 3.0 * t3 * umb_carlson_rd(x, y, B)
-                                       : 0.0;
+    /* only the time needs gt (gt NULL: not wanted here) */
+    if (!gt)
+        return;
+    *gt = (o->want & UMB_KX_TIME) && t != 0.0 && o->eta * A > 0.0
+              ? o->eta * o->a * o->a / 3.0 * t3 * umb_carlson_rd(x, y, B)
+              : 0.0;
 }
 
 /* The cumulative angular integrals from v = 0 to phase v: 2j complete halves plus the
  * incomplete rest (both integrands even about every turning point). */
-static void angular_cumulative(const umb_kx_orbit *o, double v, double *gphi, double *gt)
+static void angular_cumulative(const umb_kx_orbit *o, double v, double *gphi, double *gt,
+                               double *sd_v)
 {
     const double kk = o->kk_th;
     const double j = floor((v + kk) / (2.0 * kk));
@@ -440,17 +445,28 @@ static void angular_cumulative(const umb_kx_orbit *o, double v, double *gphi, do
         umb_jacobi(w, o->m_th, o->m1_th, kk, &sn, &cn, &dn);
         t = fmax(-1.0, fmin(1.0, sqrt(o->m1_th) * sn / dn));
         x = o->big_b * (cn / dn) * (cn / dn);
+        if (sd_v) /* sd v itself: sn(w + 2K j) = (-1)^j sn w, dn 2K-periodic */
+            *sd_v = (fmod(j, 2.0) == 0.0 ? 1.0 : -1.0) * sn / dn;
+    } else if (sd_v) {
+        *sd_v = 0.0;
     }
     double g, gp, gtt;
-    angular_integrals(o, t, x, &g, &gp, &gtt);
+    angular_integrals(o, t, x, &g, &gp, gt ? &gtt : NULL);
     *gphi = 2.0 * j * o->gphi_half + gp;
-    *gt = 2.0 * j * o->gt_half + gtt;
+    if (gt)
+        *gt = 2.0 * j * o->gt_half + gtt;
 }
 
 /* ---------------------------------------------------------------------------------------- */
 /* Set-up                                                                                    */
 
-static void time_setup(umb_kx_orbit *o);
+typedef struct {
+    double p, m;
+} horizon_pis;
+static void time_setup(umb_kx_orbit *o, double sn, double cn, double dn, const horizon_pis *h);
+static void start_point(const umb_kx_orbit *o, double *sn, double *cn, double *dn);
+static horizon_pis radial_pis(const umb_kx_orbit *o, double w, double sn, double cn, double dn);
+static double radial_phi_of(const umb_kx_orbit *o, const horizon_pis *h);
 
 /* r+ - r- below this (|a| > 1 - 5e-11) and the partial fractions over r+ and r- of the phi
  * and t rates, each of size 1/(r+ - r-), cancel to worse than ~1e-10 (measured against the
@@ -467,8 +483,18 @@ int umb_kx_orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray, unsigned want)
     if (orbit_init(o, ray) != 0)
         return -1;
     o->phir_start = 0.0;
-    if ((want & UMB_KX_PHI) && o->roots.cls != UMB_KX_COMPLEX4)
-        o->phir_start = radial_phi_at(o, o->w_start);
+    if ((want & (UMB_KX_PHI | UMB_KX_TIME)) && o->roots.cls != UMB_KX_COMPLEX4) {
+        /* phi and t share the start's Jacobi functions and its two horizon integrals */
+        double sn, cn, dn;
+        start_point(o, &sn, &cn, &dn);
+        horizon_pis h = {0.0, 0.0};
+        if (o->a != 0.0)
+            h = radial_pis(o, o->w_start, sn, cn, dn);
+        if (want & UMB_KX_PHI)
+            o->phir_start = radial_phi_of(o, &h);
+        if (want & UMB_KX_TIME)
+            time_setup(o, sn, cn, dn, &h);
+    }
     /* an exact double root (K infinite), or anything else the formulas could not represent */
     const double v[] = {o->kk, o->c_r, o->w_start, o->w_end, o->sigma_end, o->t_lin, o->t_start,
                         o->phir_start,
@@ -592,8 +618,6 @@ radial_done:
     o->sigma_end = fmax(0.0, o->dirw * (o->w_end - o->w_start) / o->c_r);
     o->from_inf = isinf(r_o);
     o->t_lin = o->t_start = 0.0;
-    if (o->want & UMB_KX_TIME)
-        time_setup(o);
 
     /* Angular set-up */
     double up, A, B;
@@ -695,7 +719,8 @@ static double angular_phi(const umb_kx_orbit *o, double v, double dv, double gph
     return o->phi_dep + UMB_PI * passes;
 }
 
-static double radial_time(const umb_kx_orbit *o, double w, double sn, double cn, double dn);
+static double radial_time(const umb_kx_orbit *o, double w, double sn, double cn, double dn,
+                          const horizon_pis *h);
 
 /* kerr.c's tortoise radius, r_* = r + ln(Delta/4) - (2/kappa) atanh(kappa/(r - 1)),
  * kappa = sqrt(1 - a^2), normalised so that r_* - r - 2 ln(r/2) -> 0 at infinity. */
@@ -706,34 +731,51 @@ static double tortoise(const umb_kx_orbit *o, double r)
     return r + log(0.25 * (r - o->rp) * (r - o->rm)) - 2.0 * at / x;
 }
 
-int umb_kx_crossing(const umb_kx_orbit *o, int n, double *sigma, double *r, double *phi,
-                    double *t)
+/* The n-th crossing's Mino time, r, and the radial phase w with its Jacobi functions (kept
+ * for its phi and t); 0 if the ray ends first. */
+typedef struct {
+    double s, r, w, sn, cn, dn;
+} crossing_pt;
+
+static int crossing_at(const umb_kx_orbit *o, int n, crossing_pt *c)
 {
     if (!o->polar_motion)
         return 0;
     const double kk = o->kk_th;
-    const double j0 = o->j_first;
-    const double v = 2.0 * kk * (j0 + n);
     const double s = (o->dv_first + 2.0 * kk * n) / o->c_th;
     if (!(s < o->sigma_end))
         return 0;
-    *sigma = s;
-    double sn, cn, dn;
-    const double w = o->w_start + o->dirw * o->c_r * s;
-    *r = radius_at_phase(o, w, &sn, &cn, &dn);
+    c->s = s;
+    c->w = o->w_start + o->dirw * o->c_r * s;
+    c->r = radius_at_phase(o, c->w, &c->sn, &c->cn, &c->dn);
     if (o->from_inf && s < 1e-5) {
         /* right after a start at infinity the phase has lost sigma to rounding: u(sigma) by
          * its series from u'' = U'(u)/2, u(0) = 0, u'(0) = 1: u = sigma + (2c - K) sigma^3 / 6,
          * c = a (a - lambda), K = eta + (lambda - a)^2 (error ~sigma^5, below 1e-16 of u) */
         const double cc = o->a * (o->a - o->lambda);
         const double kq = o->eta + (o->lambda - o->a) * (o->lambda - o->a);
-        *r = 1.0 / (s * (1.0 + (2.0 * cc - kq) * s * s / 6.0));
+        c->r = 1.0 / (s * (1.0 + (2.0 * cc - kq) * s * s / 6.0));
     }
+    return 1;
+}
+
+/* phi and t (either may be NULL) at the n-th crossing c. */
+static void crossing_phi_t(const umb_kx_orbit *o, int n, const crossing_pt *c, double *phi,
+                           double *t)
+{
+    const double kk = o->kk_th, j0 = o->j_first, s = c->s, w = c->w;
+    const int want_phi = phi && (o->want & UMB_KX_PHI);
+    const int want_t = t && (o->want & UMB_KX_TIME) && !(o->from_inf && s < 1e-5);
+    horizon_pis h = {0.0, 0.0};
+    if (o->a != 0.0 && (want_phi || want_t)) /* once for both */
+        h = radial_pis(o, w, c->sn, c->cn, c->dn);
     if (phi && !(o->want & UMB_KX_PHI))
         *phi = NAN;
     else if (phi) {
+        const double v = 2.0 * kk * (j0 + n);
         const double gphi_v = 2.0 * (j0 + n) * o->gphi_half;
-        *phi = angular_phi(o, v, o->dv_first + 2.0 * kk * n, gphi_v) - radial_phi(o, w);
+        *phi = angular_phi(o, v, o->dv_first + 2.0 * kk * n, gphi_v) -
+               o->dirw * (radial_phi_of(o, &h) - o->phir_start) / o->c_r;
     }
     if (t && !(o->want & UMB_KX_TIME)) {
         *t = NAN;
@@ -743,13 +785,23 @@ int umb_kx_crossing(const umb_kx_orbit *o, int n, double *sigma, double *r, doub
          * error O(sigma^2) */
         const double kq = o->eta + (o->lambda - o->a) * (o->lambda - o->a);
         const double rate = 0.5 * kq + o->a * o->lambda - o->a * o->a * o->sin2_o;
-        *t = -(rate * s - tortoise(o, *r));
+        *t = -(rate * s - tortoise(o, c->r));
     } else if (t) {
         const double gt_v = 2.0 * (j0 + n) * o->gt_half;
-        const double tb = radial_time(o, w, sn, cn, dn) + o->t_lin * s - o->t_start +
+        const double tb = radial_time(o, w, c->sn, c->cn, c->dn, &h) + o->t_lin * s - o->t_start +
                           (gt_v - o->gt_start);
         *t = -tb;
     }
+}
+
+int umb_kx_crossing(const umb_kx_orbit *o, int n, double *sigma, double *r, double *phi,
+                    double *t)
+{
+    crossing_pt c;
+    if (!crossing_at(o, n, &c))
+        return 0;
+    *sigma = c.s, *r = c.r;
+    crossing_phi_t(o, n, &c, phi, t);
     return 1;
 }
 
@@ -768,16 +820,31 @@ int umb_kx_escape_direction(const umb_kx_orbit *o, double *theta, double *phi)
 {
     if (!o->escapes)
         return -1;
-    double mu = 0.0;
+    const int want_phi = (o->want & UMB_KX_PHI) && !(o->eta < 0.0);
+    const double v = o->polar_motion ? o->v_start + o->c_th * o->sigma_end : o->sigma_end;
+    double mu = 0.0, gphi = 0.0;
     if (o->polar_motion) {
-        double sn, cn, dn;
-        const double v = o->v_start + o->c_th * o->sigma_end;
-        umb_jacobi(v, o->m_th, o->m1_th, o->kk_th, &sn, &cn, &dn);
+        double sdv;
+        if (want_phi && o->lambda != 0.0) { /* one Jacobi evaluation for theta and phi */
+            angular_cumulative(o, v, &gphi, NULL, &sdv);
+        } else {
+            double sn, cn, dn;
+            umb_jacobi(v, o->m_th, o->m1_th, o->kk_th, &sn, &cn, &dn);
+            sdv = sn / dn;
+        }
         /* cos theta = sqrt(u+) t, t = sqrt(m1) sd v; u+ m1 = eta / (A + B) */
-        mu = fmax(-1.0, fmin(1.0, sqrt(o->eta / (o->big_a + o->big_b)) * sn / dn));
+        mu = fmax(-1.0, fmin(1.0, sqrt(o->eta / (o->big_a + o->big_b)) * sdv));
     }
     *theta = acos(mu);
-    *phi = umb_kx_phi(o, o->sigma_end);
+    if (!want_phi) {
+        *phi = NAN;
+        return 0;
+    }
+    /* the radial antiderivative is odd in w: an orbit that ends at minus its start's phase
+     * (from infinity through r4 back to it) needs no second evaluation */
+    const double pr_end = o->w_end == -o->w_start ? -o->phir_start : radial_phi_at(o, o->w_end);
+    *phi = angular_phi(o, v, o->c_th * o->sigma_end, gphi) -
+           o->dirw * (pr_end - o->phir_start) / o->c_r;
     return 0;
 }
 
@@ -786,9 +853,9 @@ double umb_kx_phi(const umb_kx_orbit *o, double sigma)
     if (!(o->want & UMB_KX_PHI) || o->eta < 0.0)
         return NAN; /* eta < 0: a captured vortical ray, whose angular part is not set up */
     const double v = o->polar_motion ? o->v_start + o->c_th * sigma : sigma;
-    double gphi = 0.0, gt;
+    double gphi = 0.0;
     if (o->polar_motion && o->lambda != 0.0)
-        angular_cumulative(o, v, &gphi, &gt);
+        angular_cumulative(o, v, &gphi, NULL, NULL);
     const double w = o->w_start + o->dirw * o->c_r * sigma;
     return angular_phi(o, v, o->c_th * sigma, gphi) - radial_phi(o, w);
 }
@@ -952,6 +1019,32 @@ static double pi_inner(const umb_kx_orbit *o, double w, double sn, double cn, do
     return -w / (rs - q->r1) + r21 * pi_any(o, n, sn, cn, dn) / ((q->r2 - rs) * (rs - q->r1));
 }
 
+/* The horizon integrals int_0^w dw' / (r - r+-) at one point (a != 0): both phi and t need
+ * them (each an R_J), so they are evaluated once per point. */
+static horizon_pis radial_pis(const umb_kx_orbit *o, double w, double sn, double cn, double dn)
+{
+    horizon_pis h;
+    if (o->roots.cls == UMB_KX_COMPLEX2)
+        h.p = pi_complex(o, w, sn, cn, dn, o->rp), h.m = pi_complex(o, w, sn, cn, dn, o->rm);
+    else if (o->inner)
+        h.p = pi_inner(o, w, sn, cn, dn, o->rp), h.m = pi_inner(o, w, sn, cn, dn, o->rm);
+    else
+        h.p = pi_real(o, w, sn, cn, dn, o->rp), h.m = pi_real(o, w, sn, cn, dn, o->rm);
+    return h;
+}
+
+/* The radial phi antiderivative from the horizon integrals:
+ * a (2 r - a lambda) / Delta = d+ / (r - r+) + d- / (r - r-) (GLa B1); 0 at a = 0. */
+static double radial_phi_of(const umb_kx_orbit *o, const horizon_pis *h)
+{
+    if (o->a == 0.0)
+        return 0.0;
+    const double a = o->a, lam = o->lambda, rp = o->rp, rm = o->rm;
+    const double dp = a * (2.0 * rp - a * lam) / (rp - rm);
+    const double dm = -a * (2.0 * rm - a * lam) / (rp - rm);
+    return dp * h->p + dm * h->m;
+}
+
 static double radial_phi_at(const umb_kx_orbit *o, double w)
 {
     if (o->roots.cls == UMB_KX_COMPLEX4)
@@ -960,15 +1053,8 @@ static double radial_phi_at(const umb_kx_orbit *o, double w)
         return 0.0;
     double sn, cn, dn;
     umb_jacobi(w, o->m, o->m1, o->kk, &sn, &cn, &dn);
-    const double a = o->a, lam = o->lambda, rp = o->rp, rm = o->rm;
-    /* a (2 r - a lambda) / Delta = d+ / (r - r+) + d- / (r - r-) (GLa B1) */
-    const double dp = a * (2.0 * rp - a * lam) / (rp - rm);
-    const double dm = -a * (2.0 * rm - a * lam) / (rp - rm);
-    if (o->roots.cls == UMB_KX_COMPLEX2)
-        return dp * pi_complex(o, w, sn, cn, dn, rp) + dm * pi_complex(o, w, sn, cn, dn, rm);
-    if (o->inner)
-        return dp * pi_inner(o, w, sn, cn, dn, rp) + dm * pi_inner(o, w, sn, cn, dn, rm);
-    return dp * pi_real(o, w, sn, cn, dn, rp) + dm * pi_real(o, w, sn, cn, dn, rm);
+    const horizon_pis h = radial_pis(o, w, sn, cn, dn);
+    return radial_phi_of(o, &h);
 }
 
 static double radial_phi(const umb_kx_orbit *o, double w)
@@ -1002,7 +1088,8 @@ static double radial_phi(const umb_kx_orbit *o, double w)
  * and R_C(x, y) = ln(4x/y)/(2 sqrt x) + o(1) as y -> 0, whose r_s-dependence, 2 ln(r_s - r3),
  * cancels the 2 ln(r_s/2) of r_* exactly (the coefficient sn/(cn dn) r43/c_r is 2 at w_inf).
  */
-static double radial_time_real(const umb_kx_orbit *o, double w, double sn, double cn, double dn)
+static double radial_time_real(const umb_kx_orbit *o, double w, double sn, double cn, double dn,
+                            const horizon_pis *h)
 {
     const umb_kx_roots *q = &o->roots;
     const double r31 = q->r3 - q->r1, r32 = q->r3 - q->r2, r41 = q->r4 - q->r1, r43 = q->r4 - q->r3;
@@ -1017,7 +1104,7 @@ static double radial_time_real(const umb_kx_orbit *o, double w, double sn, doubl
         const double a = o->a, lam = o->lambda, rp = o->rp, rm = o->rm;
         const double cpl = 2.0 * rp * (2.0 * rp - a * lam) / (rp - rm);
         const double cmi = -2.0 * rm * (2.0 * rm - a * lam) / (rp - rm);
-        sum += cpl * pi_real(o, w, sn, cn, dn, rp) + cmi * pi_real(o, w, sn, cn, dn, rm);
+        sum += cpl * h->p + cmi * h->m;
     } else {
         sum += 8.0 * pi_real(o, w, sn, cn, dn, 2.0); /* c_+ = 2 r+ (2 r+)/r+ = 8 at a = 0 */
     }
@@ -1035,7 +1122,7 @@ static double radial_time_real(const umb_kx_orbit *o, double w, double sn, doubl
  * out, for the start at infinity to substitute.
  */
 static double radial_time_complex(const umb_kx_orbit *o, double w, double sn, double cn, double dn,
-                                  double *lcoef)
+                                  const horizon_pis *h, double *lcoef)
 {
     /* with lcoef (the start at infinity) the boundary term r'/(r - r1), infinite there, is
      * left out too */
@@ -1053,7 +1140,7 @@ static double radial_time_complex(const umb_kx_orbit *o, double w, double sn, do
         const double a = o->a, lam = o->lambda, rp = o->rp, rm = o->rm;
         const double cpl = 2.0 * rp * (2.0 * rp - a * lam) / (rp - rm);
         const double cmi = -2.0 * rm * (2.0 * rm - a * lam) / (rp - rm);
-        sum += cpl * pi_complex(o, w, sn, cn, dn, rp) + cmi * pi_complex(o, w, sn, cn, dn, rm);
+        sum += cpl * h->p + cmi * h->m;
     } else {
         sum += 8.0 * pi_complex(o, w, sn, cn, dn, 2.0);
     }
@@ -1066,7 +1153,8 @@ static double radial_time_complex(const umb_kx_orbit *o, double w, double sn, do
  * int dw/(r - r1) = (w - (r32/r31) int sn^2)/r21; r = r1 + r21 / (1 - c sn^2), c = r32/r31 < 1,
  * so int r dw = r1 w + r21 Pi(c; am w); r'/(r - r1) = dw/dsigma 2 c sn cn dn / (1 - c sn^2).
  * The camera is always at finite r here. */
-static double radial_time_inner(const umb_kx_orbit *o, double w, double sn, double cn, double dn)
+static double radial_time_inner(const umb_kx_orbit *o, double w, double sn, double cn, double dn,
+                            const horizon_pis *h)
 {
     const umb_kx_roots *q = &o->roots;
     const double r31 = q->r3 - q->r1, r32 = q->r3 - q->r2, r41 = q->r4 - q->r1, r21 = q->r2 - q->r1;
@@ -1079,25 +1167,48 @@ static double radial_time_inner(const umb_kx_orbit *o, double w, double sn, doub
         const double a = o->a, lam = o->lambda, rp = o->rp, rm = o->rm;
         const double cpl = 2.0 * rp * (2.0 * rp - a * lam) / (rp - rm);
         const double cmi = -2.0 * rm * (2.0 * rm - a * lam) / (rp - rm);
-        sum += cpl * pi_inner(o, w, sn, cn, dn, rp) + cmi * pi_inner(o, w, sn, cn, dn, rm);
+        sum += cpl * h->p + cmi * h->m;
     } else {
         sum += 8.0 * pi_inner(o, w, sn, cn, dn, 2.0);
     }
     return hd + o->dirw * sum / o->c_r;
 }
 
-static double radial_time(const umb_kx_orbit *o, double w, double sn, double cn, double dn)
+static double radial_time(const umb_kx_orbit *o, double w, double sn, double cn, double dn,
+                          const horizon_pis *h)
 {
     if (o->roots.cls == UMB_KX_COMPLEX4)
         return NAN;
     if (o->inner)
-        return radial_time_inner(o, w, sn, cn, dn);
+        return radial_time_inner(o, w, sn, cn, dn, h);
     if (o->roots.cls == UMB_KX_COMPLEX2)
-        return radial_time_complex(o, w, sn, cn, dn, NULL);
-    return radial_time_real(o, w, sn, cn, dn);
+        return radial_time_complex(o, w, sn, cn, dn, h, NULL);
+    return radial_time_real(o, w, sn, cn, dn, h);
 }
 
-static void time_setup(umb_kx_orbit *o)
+/* The Jacobi functions at the start phase: at infinity from the roots (no inversion; the
+ * time's regularised start needs exactly these), else by umb_jacobi. */
+static void start_point(const umb_kx_orbit *o, double *sn, double *cn, double *dn)
+{
+    const umb_kx_roots *q = &o->roots;
+    if (o->from_inf && q->cls == UMB_KX_COMPLEX2) {
+        const double A = o->aa, B = o->bb, del = B + A;
+        *cn = (A - B) / del, *sn = 2.0 * sqrt(A * B) / del;
+        *dn = sqrt(*cn * *cn + o->m1 * *sn * *sn);
+        return;
+    }
+    if (o->from_inf && (q->cls == UMB_KX_FALL || q->cls == UMB_KX_TURN)) {
+        /* sn^2 = r31/r41, cn^2 = r43/r41, dn^2 = r43/r42 (w_start = w_inf > 0) */
+        const double r31 = q->r3 - q->r1, r41 = q->r4 - q->r1, r42 = q->r4 - q->r2,
+                     r43 = q->r4 - q->r3;
+        *sn = sqrt(r31 / r41), *cn = sqrt(r43 / r41), *dn = sqrt(r43 / r42);
+        return;
+    }
+    umb_jacobi(o->w_start, o->m, o->m1, o->kk, sn, cn, dn);
+}
+
+/* sn, cn, dn: start_point's; h: the horizon integrals there. */
+static void time_setup(umb_kx_orbit *o, double sn, double cn, double dn, const horizon_pis *h)
 {
     const umb_kx_roots *q = &o->roots;
     if (o->roots.cls == UMB_KX_COMPLEX4) { /* nothing to time: no crossings */
@@ -1108,10 +1219,8 @@ static void time_setup(umb_kx_orbit *o)
         const double A = o->aa, B = o->bb;
         const double beta = B * q->r2 + A * q->r1, del = B + A;
         o->t_lin = q->r1 * q->r1 + 2.0 * beta / del + 4.0;
-        double sn, cn, dn;
-        umb_jacobi(o->w_start, o->m, o->m1, o->kk, &sn, &cn, &dn);
         if (!o->from_inf) {
-            o->t_start = radial_time(o, o->w_start, sn, cn, dn);
+            o->t_start = radial_time(o, o->w_start, sn, cn, dn, h);
             return;
         }
         /* at infinity: cn = (A - B)/(A + B), sn = 2 sqrt(A B)/(A + B); r'/(r - r1) -> -r - r1
@@ -1119,13 +1228,11 @@ static void time_setup(umb_kx_orbit *o)
          * -ln|1 - n sn^2| = -ln|1 - nu0 cn| - ln|1 + nu0 cn| + ln|nu0^2 - 1|, with
          * 1 + nu0 cn = D/(B - A) = 2 A B r21 / ((B - A)(B + A)(r - beta/delta)) and 1 - nu0 cn = 2
          * there, is ln(r_s) plus Lreg; lcoef ln(r_s) cancels r_*'s 2 ln r_s (lcoef = -2). */
-        cn = (A - B) / del, sn = 2.0 * sqrt(A * B) / del;
-        dn = sqrt(cn * cn + o->m1 * sn * sn);
         double lcoef;
         const double r21 = q->r2 - q->r1, gam = B - A, nu0 = del / gam;
         const double lreg = -log(2.0) - log(fabs(2.0 * A * B * r21 / (gam * del))) +
                             log(fabs(nu0 * nu0 - 1.0));
-        const double rest = radial_time_complex(o, o->w_start, sn, cn, dn, &lcoef);
+        const double rest = radial_time_complex(o, o->w_start, sn, cn, dn, h, &lcoef);
         /* lim [t_rad(w_s) + r_*(r_s)]: -r_s - r1 + rest + lcoef (lreg + ln r_s) + r_s
          * + 2 ln(r_s / 2) */
         o->t_start = -q->r1 + rest + lcoef * lreg - 2.0 * log(2.0);
@@ -1133,15 +1240,13 @@ static void time_setup(umb_kx_orbit *o)
     }
     o->t_lin = o->inner ? q->r1 * q->r1 + 2.0 * q->r1 + 4.0 : q->r3 * q->r3 + 2.0 * q->r3 + 4.0;
     if (!o->from_inf) {
-        double sn, cn, dn;
-        umb_jacobi(o->w_start, o->m, o->m1, o->kk, &sn, &cn, &dn);
-        o->t_start = radial_time(o, o->w_start, sn, cn, dn);
+        o->t_start = radial_time(o, o->w_start, sn, cn, dn, h);
         return;
     }
     /* at infinity: sn^2 = r31/r41, cn^2 = r43/r41, dn^2 = r43/r42 */
     const double r31 = q->r3 - q->r1, r32 = q->r3 - q->r2, r41 = q->r4 - q->r1,
                  r42 = q->r4 - q->r2, r43 = q->r4 - q->r3;
-    const double s2 = r31 / r41, c2 = r43 / r41, d2 = r43 / r42, sn = sqrt(s2), s3 = s2 * sn;
+    const double s2 = r31 / r41, c2 = r43 / r41, d2 = r43 / r42, s3 = s2 * sn;
     const double cp = r41 / r31, w = o->w_start, mn = o->m / cp;
     const double pe = w - cp * s3 * umb_carlson_rd(c2, d2, 1.0) / 3.0;
     /* Pi(c') less its logarithm: F - Pi(m/c'), then the finite part of the R_C term */
@@ -1151,11 +1256,9 @@ static void time_setup(umb_kx_orbit *o)
         const double a = o->a, lam = o->lambda, rp = o->rp, rm = o->rm;
         const double cpl = 2.0 * rp * (2.0 * rp - a * lam) / (rp - rm);
         const double cmi = -2.0 * rm * (2.0 * rm - a * lam) / (rp - rm);
-        /* pi_real needs cn, dn >= 0 on [0, K): the start phase w_inf */
-        sum += cpl * pi_real(o, w, sn, sqrt(c2), sqrt(d2), rp) +
-               cmi * pi_real(o, w, sn, sqrt(c2), sqrt(d2), rm);
+        sum += cpl * h->p + cmi * h->m;
     } else {
-        sum += 8.0 * pi_real(o, w, sn, sqrt(c2), sqrt(d2), 2.0);
+        sum += 8.0 * pi_real(o, w, sn, cn, dn, 2.0);
     }
     /* 2 r43/c_r sn/(2 cn dn) ln(4 cn^2 dn^2 / (1 - m sn^2/c')) - 2 ln r43 (the r43 of the pole
      * 1 - c' sn^2 = r43/(r - r3)), combined with cn^2 dn^2 = r43^2/(r41 r42); then + 2 ln 2 from
@@ -1171,10 +1274,13 @@ double umb_kx_time(const umb_kx_orbit *o, double sigma)
     double sn, cn, dn;
     const double w = o->w_start + o->dirw * o->c_r * sigma;
     umb_jacobi(w, o->m, o->m1, o->kk, &sn, &cn, &dn);
+    horizon_pis h = {0.0, 0.0};
+    if (o->a != 0.0)
+        h = radial_pis(o, w, sn, cn, dn);
     double gt = 0.0, gphi;
     if (o->polar_motion && o->eta * o->big_a > 0.0)
-        angular_cumulative(o, o->v_start + o->c_th * sigma, &gphi, &gt);
-    return -(radial_time(o, w, sn, cn, dn) + o->t_lin * sigma - o->t_start + (gt - o->gt_start));
+        angular_cumulative(o, o->v_start + o->c_th * sigma, &gphi, &gt, NULL);
+    return -(radial_time(o, w, sn, cn, dn, &h) + o->t_lin * sigma - o->t_start + (gt - o->gt_start));
 }
 
 /* ---------------------------------------------------------------------------------------- */
@@ -1196,20 +1302,21 @@ int umb_kx_trace(const umb_kerr_ray *ray, const umb_trace_opts *opts, umb_trace_
     const double r0 = res->rmin;
     const int n = umb_kx_crossing_count(&o);
     for (int k = 0; k < n; k++) {
-        double s, r;
+        crossing_pt c;
         if (res->steps >= opts->max_steps) { /* as analytic.c: evaluations capped like steps */
             res->hit = UMB_HIT_UNRESOLVED;
             return 0;
         }
-        if (!umb_kx_crossing(&o, k, &s, &r, NULL, NULL))
+        if (!crossing_at(&o, k, &c))
             break;
+        const double s = c.s, r = c.r;
         res->steps++;
         if (det->n_cross < UMB_KERR_CROSS_MAX)
             det->r_cross[det->n_cross++] = r;
         if (!(opts->disk && r >= opts->r_in && r <= opts->r_out))
             continue;
         double phi, t;
-        umb_kx_crossing(&o, k, &s, &r, &phi, opts->need_time ? &t : NULL);
+        crossing_phi_t(&o, k, &c, &phi, opts->need_time ? &t : NULL);
         res->hit = UMB_HIT_DISK;
         res->order = k;
         res->r_hit = r;
