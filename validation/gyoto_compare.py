@@ -13,6 +13,13 @@ captured one crosses every r < 3), so Intensity > 0 is the shadow.
 DISK.fits: Gyoto ThinDisk, quantity Redshift (0 where the disk is missed).
 UMBRA_*.txt: `umbra-exrcheck --pixel X Y ...` output for every pixel, row by row from the top.
 
+  gyoto_compare.py kerr KERR.fits UMBRA_ANALYTIC.txt UMBRA_DOPRI5.txt N TIMES REPORT.md
+
+The Kerr case (gyoto_crosscheck.sh kerr): KERR.fits is Gyoto's PageThorneDisk Redshift map; both
+umbra maps are compared with it (disk-mask mismatches, NMSE of g over the whole map, 0 off the
+disk). TIMES has one line a timed run, 'CODE THREADS RAYS USER_S SYS_S'; the report gives the
+whole-process CPU per ray, (user + sys) / rays, and its ratio to Gyoto's at the same threads.
+
 Gyoto's screen orientation (PALN, Argument, the direction of its axes) is not umbra's, so the
 umbra images are matched to Gyoto's under the 8 symmetries of the square pixel grid, choosing
 the one with the fewest disagreeing mask pixels; the report names it.
@@ -85,7 +92,70 @@ def apply(img, f, n):
     return out
 
 
+def kerr_main(argv):
+    """The Kerr case: one Gyoto redshift map against umbra's analytic and dopri5 maps, and the
+    whole-process CPU per ray of every timed run (TIMES: lines 'code threads rays user sys')."""
+    if len(argv) != 7:
+        sys.exit(__doc__)
+    g_fits, u_analytic, u_dopri, times, report = argv[1], argv[2], argv[3], argv[5], argv[6]
+    n = int(argv[4])
+    g_red = read_fits(g_fits)["Redshift"]
+    g_disk = [[1.0 if v > 0 else 0.0 for v in row] for row in g_red]
+
+    def umbra_maps(path):
+        hit = read_umbra(path, n, "physics.hit")
+        red = read_umbra(path, n, "physics.redshift")
+        m = [[1.0 if v == 1 else 0.0 for v in row] for row in hit]
+        return m, [[red[j][i] if m[j][i] else 0.0 for i in range(n)] for j in range(n)]
+
+    lines = ["| quantity | value |", "|---|---|", "| image | %d x %d pixels |" % (n, n)]
+    for label, path in (("analytic", u_analytic), ("dopri5", u_dopri)):
+        um, ur = umbra_maps(path)
+        best = None
+        for name, f in transforms(n):
+            d = apply(um, f, n)
+            score = sum(1 for j in range(n) for i in range(n) if d[j][i] != g_disk[j][i])
+            if best is None or score < best[0]:
+                best = (score, name, f)
+        miss, tname, f = best
+        um, ur = apply(um, f, n), apply(ur, f, n)
+        num = den = 0.0
+        diffs = []
+        for j in range(n):
+            for i in range(n):
+                num += (ur[j][i] - g_red[j][i]) ** 2
+                den += g_red[j][i] ** 2
+                if um[j][i] and g_disk[j][i]:
+                    diffs.append(abs(ur[j][i] - g_red[j][i]))
+        diffs.sort()
+        med = diffs[len(diffs) // 2] if diffs else float("nan")
+        big = diffs[-1] if diffs else float("nan")
+        lines += [
+            "| umbra %s: orientation match | umbra image under `%s` |" % (label, tname),
+            "| umbra %s: disk pixels that differ (hit in one map only) | %d of %d (%d on the disk in both) |"
+            % (label, miss, n * n, len(diffs)),
+            "| umbra %s: redshift g NMSE, whole map (0 off the disk) | %.3g |" % (label, num / den),
+            "| umbra %s: redshift g median and largest difference on the disk | %.3g, %.3g |"
+            % (label, med, big),
+        ]
+    runs = [ln.split() for ln in open(times) if ln.strip()]
+    gyoto = {}
+    for code, thr, rays, user, sys_ in runs:
+        if code == "gyoto":
+            gyoto[thr] = (float(user) + float(sys_)) / float(rays)
+    for code, thr, rays, user, sys_ in runs:
+        per = (float(user) + float(sys_)) / float(rays)
+        ratio = " (Gyoto / this: %.0f x)" % (gyoto[thr] / per) if code != "gyoto" and thr in gyoto else ""
+        lines.append("| CPU per ray, %s, %s thread%s (%s rays; user %s s, sys %s s) | %.4g us%s |"
+                     % (code, thr, "" if thr == "1" else "s", rays, user, sys_, per * 1e6, ratio))
+    text = "\n".join(lines) + "\n"
+    open(report, "w").write(text)
+    sys.stdout.write(text)
+
+
 def main():
+    if len(sys.argv) > 1 and sys.argv[1] == "kerr":
+        return kerr_main(sys.argv[1:])
     if len(sys.argv) != 14:
         sys.exit(__doc__)
     shadow_fits, disk_fits, u_shadow, u_disk = sys.argv[1:5]
