@@ -61,9 +61,13 @@ done
 mkdir -p "$OUT"
 
 pixels_txt() { # exr txt: every pixel's hit and redshift, row by row from the top
-  local a=() x y
-  for ((y = 0; y < N; y++)); do for ((x = 0; x < N; x++)); do a+=(--pixel $x $y); done; done
-  "$exrcheck" "$1" "${a[@]}" > "$2"
+  local a x y
+  : > "$2"
+  for ((y = 0; y < N; y++)); do  # a row a call: 256 x 256 pixels overflow one argument list
+    a=()
+    for ((x = 0; x < N; x++)); do a+=(--pixel $x $y); done
+    "$exrcheck" "$1" "${a[@]}" >> "$2"
+  done
 }
 
 if [ "$KERR" = 1 ]; then
