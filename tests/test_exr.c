@@ -6,6 +6,7 @@
  * to produce files our writer cannot (UINT channels, tiled parts).
  */
 #include "io/exr.h"
+#include "io/outfile.h"
 
 #include <dirent.h>
 #include <errno.h>
@@ -536,7 +537,7 @@ static void test_failed_write_keeps_old(const test_image *t)
     free(now);
 
     /* Nothing pending now: harmless. */
-    umb_exr_abort_pending();
+    umb_outfile_remove_all();
     CHECK(file_exists(path));
 
     /* A successful write replaces the file, with the usual permissions (0666 minus umask). */
@@ -552,12 +553,12 @@ static void test_failed_write_keeps_old(const test_image *t)
     CHECK(dir_entries(&tmpf) == before && tmpf == 0);
 }
 
-/* A signal in the middle of a write: the handler's umb_exr_abort_pending() removes the
+/* A signal in the middle of a write: the handler's umb_outfile_remove_all() removes the
  * temporary file, so nothing at all is left. SIGXFSZ from a file size limit is the signal. */
 static void on_sigxfsz(int sig)
 {
     (void)sig;
-    umb_exr_abort_pending();
+    umb_outfile_remove_all();
     _exit(42);
 }
 

@@ -59,10 +59,6 @@ int umb_exr_write_to(umb_outfile *out, const umb_exr_part *parts, int nparts,
 int umb_exr_write(const char *path, const umb_exr_part *parts, int nparts,
                   umb_exr_compression compression, char *err, size_t errlen);
 
-/* umb_outfile_remove_all (async-signal-safe): removes every temporary in progress, for a
- * program's own handler of a signal that umb_signals_install does not catch. */
-void umb_exr_abort_pending(void);
-
 /* ---- reading (tests, sky maps) ---- */
 
 typedef struct {

@@ -25,12 +25,6 @@
 /* OpenEXR without the long-name flag limits attribute and channel names to 31 bytes. */
 #define MAX_NAME_LEN 31
 
-/* The registry's cleanup, for callers that handle other signals themselves. */
-void umb_exr_abort_pending(void)
-{
-    umb_outfile_remove_all();
-}
-
 /* ---- custom output stream ---- */
 
 typedef struct {
