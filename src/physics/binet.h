@@ -46,8 +46,9 @@ UMB_DOPRI5_INLINE void umb_binet_deriv(const void *ctx, const double *y, double 
 {
     (void)ctx;
     (void)n;
-    d[0] = y[1];
-    d[1] = y[0] * (3.0 * y[0] - 1.0);
+    const umb_binet_state s = umb_binet_rhs((umb_binet_state){y[0], y[1]});
+    d[0] = s.u;
+    d[1] = s.w;
 }
 
 /* Dormand-Prince 5(4) step (dopri5.h) on the Binet system: the fifth-order solution in *out,

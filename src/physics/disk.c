@@ -120,11 +120,14 @@ int umb_disk_init(umb_disk *d, double a, umb_flux_profile profile, double r_in, 
     d->r_in = r_in;
     d->r_out = r_out;
     d->r_horizon = rp;
+    d->r_inner = umb_kerr_inner_horizon(a);
     d->r_isco = umb_isco_radius(a);
     d->t_peak = t_peak;
     d->e_isco = umb_circular_energy(a, d->r_isco);
     d->l_isco = umb_circular_angmom(a, d->r_isco);
-    if (!isfinite(d->e_isco)) { /* |a| = 1: the ISCO is at the horizon; use its limit E, L */
+    if (!isfinite(d->e_isco)) {
+        /* |a| = 1: the ISCO is at the horizon, r = M; E and L of BPT 1972 eqs. 2.12-2.13 tend
+         * to 1/sqrt 3 and 2/sqrt 3 there (BPT's a = M discussion below eq. 2.21) */
         d->e_isco = 1.0 / sqrt(3.0);
         d->l_isco = (a > 0.0 ? 2.0 : -2.0) / sqrt(3.0);
     }
@@ -180,7 +183,7 @@ static int gas_velocity(const umb_disk *d, double r, double dl, double r2a2, dou
 
 static double kerr_delta(const umb_disk *d, double r)
 {
-    return (r - d->r_horizon) * (r - umb_kerr_inner_horizon(d->a));
+    return (r - d->r_horizon) * (r - d->r_inner);
 }
 
 int umb_disk_gas_velocity(const umb_disk *d, double r, double u[3])

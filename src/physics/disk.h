@@ -30,6 +30,7 @@ typedef struct {
     umb_flux_profile profile;
     double r_in, r_out;    /* edges, M */
     double r_horizon;      /* r+ */
+    double r_inner;        /* r-, for Delta = (r - r+)(r - r-) at every hit */
     double r_isco;         /* innermost stable circular orbit (isco.h), M */
     double r_zero;         /* zero-torque radius of the flux profile, M */
     double t_peak;         /* K */

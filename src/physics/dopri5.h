@@ -86,13 +86,13 @@ static inline int umb_dopri5_accepted(double err)
 /*
  * The factor on the step just tried for the next try (Hairer, Norsett and Wanner II.4, eq.
  * 4.13 with safety 0.9 and exponent 1/5): a rejected step shrinks by at most 5x (a non-finite
- * error by exactly 5x), an accepted one changes by at most 5x either way.
+ * error by exactly 5x), an accepted one (err <= 1, so a factor >= 0.9) grows by at most 5x.
  */
 static inline double umb_dopri5_factor(double err)
 {
     if (!(err <= 1.0))
         return fmax(0.2, 0.9 * pow(err, -0.2));
-    return fmin(5.0, fmax(0.2, 0.9 * pow(fmax(err, 1e-300), -0.2)));
+    return fmin(5.0, 0.9 * pow(fmax(err, 1e-300), -0.2));
 }
 
 #endif

@@ -348,7 +348,7 @@ void umb_trace_layer(const umb_ray *ray, const umb_trace_opts *opts, const umb_l
         if (y.w > 0.0 && y1.w <= 0.0)
             passed_periapsis = 1;
         /* Midpoint state from the cubic Hermite interpolant (u' = w, w' = u(3u - 1) known) */
-        const double d0 = y.u * (3.0 * y.u - 1.0), d1 = y1.u * (3.0 * y1.u - 1.0);
+        const double d0 = umb_binet_rhs(y).w, d1 = umb_binet_rhs(y1).w;
         const double wm = umb_hermite_mid(h_try, y.w, d0, y1.w, d1);
         const double um = umb_hermite_mid(h_try, y.u, y.w, y1.u, y1.w);
         const double G0 = G, G_const0 = G_const, s_leg0 = s_leg;

@@ -47,7 +47,7 @@
 
 #define NY 10     /* state components */
 #define NERR_PHI 9 /* error-controlled: u, u', n, n' and Phi; F (y[9]) never is */
-#define CAPTURE_EPS 1e-9 /* capture at r <= r+ (1 + CAPTURE_EPS) */
+#define CAPTURE_EPS UMB_KERR_CAPTURE_EPS
 
 /* ---------------------------------------------------------------------------------------- */
 /* Spacetime helpers                                                                         */

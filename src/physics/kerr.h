@@ -86,6 +86,10 @@ typedef struct {
 } umb_kerr_detail;
 
 /* Horizon radii r+- = 1 +- sqrt(1 - a^2). */
+/* A backward ray is captured once r <= r+ (1 + UMB_KERR_CAPTURE_EPS): the horizon itself is
+ * reached only in infinite Mino time for the rotation angle, and 1e-9 of r+ is far below any
+ * disk or pixel scale. The Kerr disk's inner edge is kept that far out as well. */
+#define UMB_KERR_CAPTURE_EPS 1e-9
 double umb_kerr_horizon(double a);
 double umb_kerr_inner_horizon(double a);
 

@@ -17,7 +17,9 @@
 #include "physics/geodesic.h"
 #include "physics/hermite.h"
 
-/* Bisections of the edge landing (umb_slab_edge_fraction) in each tracer. */
+/* Bisections of the edge landing (umb_slab_edge_fraction) in each tracer: the counts each used
+ * before they shared this helper, kept so that their results stay bit for bit; either lands the
+ * step to 2^-40 of its length, far inside the 1e-5 H an edge is allowed. */
 #define UMB_SLAB_EDGE_BITS_BINET 50
 #define UMB_SLAB_EDGE_BITS_KERR 40
 

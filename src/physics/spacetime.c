@@ -15,5 +15,5 @@ double umb_spacetime_disk_inner(const umb_spacetime *st, double inner)
 {
     if (st->kind == UMB_SPACETIME_SCHWARZSCHILD)
         return inner;
-    return fmax(inner, st->r_horizon * (1.0 + 1e-9));
+    return fmax(inner, st->r_horizon * (1.0 + UMB_KERR_CAPTURE_EPS));
 }

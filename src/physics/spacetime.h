@@ -58,7 +58,7 @@ typedef struct {
 void umb_spacetime_init(umb_spacetime *st, double spin);
 
 /* The inner disk edge the tracers can use: a Kerr edge at the horizon itself is moved just
- * outside it (r+ (1 + 1e-9)), where the Kerr tracer stops (kerr.h). */
+ * outside it (r+ (1 + UMB_KERR_CAPTURE_EPS)), where the Kerr tracer stops (kerr.h). */
 double umb_spacetime_disk_inner(const umb_spacetime *st, double inner);
 
 /* The photon's constants for the disk's gas kinematics (disk.h), in the ray's units. */
