@@ -8,6 +8,8 @@
  * caller's planar float arrays, one chunk of scanlines at a time.
  */
 #include "io/exr.h"
+
+#include "io/escape.h"
 #include "io/outfile.h"
 
 #include <limits.h>
@@ -45,10 +47,9 @@ static void on_error(exr_const_context_t ctxt, exr_result_t code, const char *ms
     if (!ws)
         return;
     if (ws->msg[0] == '\0') {
-        snprintf(ws->msg, sizeof ws->msg, "%s", msg ? msg : exr_get_default_error_message(code));
-        for (char *p = ws->msg; *p; p++)   /* keep err a single line */
-            if (*p == '\n' || *p == '\r')
-                *p = ' ';
+        /* escaped as every quoted text is: one line, no control bytes */
+        umb_escape(ws->msg, sizeof ws->msg, msg ? msg : exr_get_default_error_message(code),
+                   (size_t)-1);
     }
 }
 

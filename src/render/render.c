@@ -604,12 +604,7 @@ void umb_image_free(umb_image *img)
 /* Adds count * each to *total; -1 (and *total = SIZE_MAX) when it does not fit. */
 static int add_bytes(size_t *total, size_t count, size_t each)
 {
-    size_t b;
-    if (umb_size_mul(count, each, &b) || __builtin_add_overflow(*total, b, total)) {
-        *total = SIZE_MAX;
-        return -1;
-    }
-    return 0;
+    return umb_size_muladd(count, each, *total, total);
 }
 
 static int aov_count(unsigned aovs)
@@ -711,8 +706,9 @@ int umb_render(const umb_scene *sc, int threads, umb_image *img, umb_progress_fn
     /* The error estimate's differences, taken now so that it cannot fail after the render. */
     double *diff = NULL;
     if (!fail && sc->output.aovs) {
-        asked += estimate_pixels(npix) * UMB_CH_COUNT * sizeof *diff;
-        fail |= !(diff = malloc(estimate_pixels(npix) * UMB_CH_COUNT * sizeof *diff));
+        const size_t bytes = estimate_pixels(npix) * UMB_CH_COUNT * sizeof *diff;
+        asked += bytes;
+        fail |= !(diff = malloc(bytes));
     }
     if (fail) {
         umb_image_free(img);

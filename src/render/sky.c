@@ -880,6 +880,8 @@ static int load_map(umb_sky *sky, const char *path, char *err, size_t errlen)
 {
     umb_exr_image img;
     char msg[768];
+    char esc[384];   /* the path as messages quote it: escaped once */
+    umb_escape(esc, sizeof esc, path, (size_t)-1);
     if (umb_exr_read(path, 0, &img, msg, sizeof msg) != 0) {
         /* The reader's message starts with the path already. */
         if (err && errlen)
@@ -890,7 +892,7 @@ static int load_map(umb_sky *sky, const char *path, char *err, size_t errlen)
     if (W != 2 * H || H < 1) {
         if (err && errlen)
             snprintf(err, errlen, "sky.map: %s is %d x %d; a lat-long (equirectangular) sky "
-                     "map must be 2:1 (width = 2 x height)", path, W, H);
+                     "map must be 2:1 (width = 2 x height)", esc, W, H);
         umb_exr_image_free(&img);
         return -1;
     }
@@ -905,7 +907,7 @@ static int load_map(umb_sky *sky, const char *path, char *err, size_t errlen)
             len += (size_t)snprintf(have + len, sizeof have - len, "%s%s", i ? ", " : "", name);
         }
         if (err && errlen)
-            snprintf(err, errlen, "sky.map: %s has no R, G, B channels (it has: %s)", path,
+            snprintf(err, errlen, "sky.map: %s has no R, G, B channels (it has: %s)", esc,
                      img.nchannels ? have : "none");
         umb_exr_image_free(&img);
         return -1;
@@ -921,7 +923,7 @@ static int load_map(umb_sky *sky, const char *path, char *err, size_t errlen)
             const float *c = img.chromaticities;
             if (err && errlen)
                 snprintf(err, errlen, "sky.map: %s: its chromaticities (%g %g, %g %g, %g %g, "
-                         "white %g %g) do not define a colour space", path, c[0], c[1], c[2],
+                         "white %g %g) do not define a colour space", esc, c[0], c[1], c[2],
                          c[3], c[4], c[5], c[6], c[7]);
             umb_exr_image_free(&img);
             return -1;
@@ -941,9 +943,9 @@ static int load_map(umb_sky *sky, const char *path, char *err, size_t errlen)
     size_t level0 = SIZE_MAX;
     umb_size_mul((size_t)W * 3 * sizeof *m0->rgb, (size_t)H, &level0);
     {
-        char subject[512], esc[384];
+        char subject[512];
         snprintf(subject, sizeof subject, "sky.map: %s",
-                 umb_escape(esc, sizeof esc, path, (size_t)-1));
+                 esc);
         const uint64_t need = level0 == SIZE_MAX ? UINT64_MAX : (uint64_t)level0 / 3 * 4;
         if (umb_memory_check(need, subject, "its filtered copy (with mip levels)", err, errlen)) {
             umb_exr_image_free(&img);
@@ -953,9 +955,9 @@ static int load_map(umb_sky *sky, const char *path, char *err, size_t errlen)
     m0->rgb = malloc(level0);
     if (!m0->rgb) {
         if (err && errlen) {
-            char b[32], esc[384];
+            char b[32];
             snprintf(err, errlen, "sky.map: %s: out of memory for %d x %d (%s)",
-                     umb_escape(esc, sizeof esc, path, (size_t)-1), W, H,
+                     esc, W, H,
                      umb_memory_format((uint64_t)level0, b, sizeof b));
         }
         umb_exr_image_free(&img);
@@ -983,9 +985,9 @@ static int load_map(umb_sky *sky, const char *path, char *err, size_t errlen)
         dst->w = 2 * dst->h;
         if (downsample(src, dst) != 0) {
             if (err && errlen) {
-                char b[32], esc[384];
+                char b[32];
                 snprintf(err, errlen, "sky.map: %s: out of memory for its mip levels (%s)",
-                         umb_escape(esc, sizeof esc, path, (size_t)-1),
+                         esc,
                          umb_memory_format((uint64_t)dst->w * dst->h * 3 * sizeof(float), b,
                                            sizeof b));
             }
