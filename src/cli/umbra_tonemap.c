@@ -492,8 +492,6 @@ static int run_aov(const options *o, const umb_exr_image *img, char *err, size_t
     return rc;
 }
 
-#define MAX_TILES 64
-
 static int run_sheet(const options *o, const umb_exr_image *img, const char *config, char *err,
                      size_t errlen)
 {
@@ -514,25 +512,25 @@ static int run_sheet(const options *o, const umb_exr_image *img, const char *con
     }
 
     /* The data channels: umbra's in reading order, then any others in file order. */
-    const char *chans[MAX_TILES];
+    const char *chans[UMB_SHEET_MAX_TILES];
     int nch = 0, nstyle;
     const char *const *order = umb_channel_style_order(&nstyle);
     for (int i = 0; i < nstyle; i++)
-        if (umb_exr_find_channel(img, order[i]) && nch < MAX_TILES - 1)
+        if (umb_exr_find_channel(img, order[i]) && nch < UMB_SHEET_MAX_TILES - 1)
             chans[nch++] = order[i];
     for (int c = 0; c < img->nchannels; c++) {
         const char *name = img->channels[c].name;
         int known = is_beauty(name);
         for (int i = 0; i < nch && !known; i++)
             known = !strcmp(chans[i], name);
-        if (!known && nch < MAX_TILES - 1)
+        if (!known && nch < UMB_SHEET_MAX_TILES - 1)
             chans[nch++] = name;
     }
 
-    umb_picture pics[MAX_TILES];
-    umb_false_colour_info infos[MAX_TILES];
-    umb_sheet_tile tiles[MAX_TILES];
-    char captions[MAX_TILES][128], note[256];
+    umb_picture pics[UMB_SHEET_MAX_TILES];
+    umb_false_colour_info infos[UMB_SHEET_MAX_TILES];
+    umb_sheet_tile tiles[UMB_SHEET_MAX_TILES];
+    char captions[UMB_SHEET_MAX_TILES][128], note[256];
     int npics = 0, rc = -1;
     if (tonemap_beauty(o, img, config, from, &pics[0], &res, err, errlen) != 0)
         return -1;

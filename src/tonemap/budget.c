@@ -92,7 +92,8 @@ uint64_t umb_tonemap_need(umb_run_kind kind, const umb_exr_header *h, int legend
         break;
     }
     case UMB_RUN_SHEET: {
-        const int tiles = 1 + (h->ndata < 63 ? h->ndata : 63);  /* MAX_TILES - 1 data tiles */
+        const int data = UMB_SHEET_MAX_TILES - 1;
+        const int tiles = 1 + (h->ndata < data ? h->ndata : data);
         int cols, sw, sh;
         if (umb_contact_sheet_size(tiles, (int)w, (int)ht, 1, &cols, &sw, &sh) != 0)
             return UINT64_MAX;

@@ -10,6 +10,9 @@
 #include "tonemap/false_colour.h"
 #include "tonemap/image.h"
 
+/* The most tiles a sheet holds: the beauty and 63 data channels (a fixed array per tile). */
+#define UMB_SHEET_MAX_TILES 64
+
 typedef struct {
     const char *caption;                   /* above the picture */
     const umb_picture *picture;
