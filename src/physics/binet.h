@@ -53,7 +53,7 @@ UMB_DOPRI5_INLINE void umb_binet_deriv(const void *ctx, const double *y, double 
 
 /* Dormand-Prince 5(4) step (dopri5.h) on the Binet system: the fifth-order solution in *out,
  * the scaled error norm over both components returned. */
-static inline double umb_binet_dopri5(umb_binet_state y, double h, double rtol, double atol,
+UMB_DOPRI5_INLINE double umb_binet_dopri5(umb_binet_state y, double h, double rtol, double atol,
                                       umb_binet_state *out)
 {
     const double y0[2] = {y.u, y.w};
