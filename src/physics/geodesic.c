@@ -159,7 +159,14 @@ void umb_trace_result_reset(umb_trace_result *res, double u0)
 /* z / r on the unit sphere at swept angle phi, and its phi-derivative. */
 static void zeta(const umb_ray *ray, double phi, double *z, double *dz)
 {
-    const double c = cos(phi), s = sin(phi);
+    double c, s;
+#if defined(__GNUC__)
+    /* one sincos call: where only one of z, dz is read first, gcc otherwise sinks cos and sin
+     * into separate calls (glibc's sincos returns the same values as sin and cos) */
+    __builtin_sincos(phi, &s, &c);
+#else
+    c = cos(phi), s = sin(phi);
+#endif
     *z = c * ray->ex[2] + s * ray->ey[2];
     *dz = -s * ray->ex[2] + c * ray->ey[2];
 }
