@@ -19,8 +19,8 @@ disk:
   temperature: 8000        # K, the profile's peak temperature
   profile: novikov-thorne
 integrator:
-  method: dopri5
-  tolerance: 1.0e-11      # dopri5: disk-hit radius within 1e-6 M (docs/validation.md)
+  method: auto             # the closed form (every spin); dopri5 for what it cannot trace
+  tolerance: 1.0e-11 # dopri5 (fallback rays, error estimate): disk-hit radius within 1e-6 M (docs/validation.md)
   max_steps: 100000
 output:
   path: out/default.exr

@@ -18,8 +18,8 @@ disk:
   temperature: 20000      # K: hot enough that the outer disk shows in visible light
   profile: novikov-thorne
 integrator:
-  method: dopri5
-  tolerance: 1.0e-10       # Kerr: disk-hit radius within 1e-7 M (docs/validation.md)
+  method: auto             # the closed form (every spin); dopri5 for what it cannot trace
+  tolerance: 1.0e-10 # dopri5 (fallback rays, error estimate): disk-hit radius within 1e-7 M (docs/validation.md)
 output:
   path: out/gargantua.exr
   aovs: all

@@ -17,8 +17,8 @@ disk:
   outer: 25
   temperature: 8000
 integrator:
-  method: dopri5
-  tolerance: 1.0e-10       # Kerr: disk-hit radius within 1e-7 M (docs/validation.md)
+  method: auto             # the closed form (every spin); dopri5 for what it cannot trace
+  tolerance: 1.0e-10 # dopri5 (fallback rays, error estimate): disk-hit radius within 1e-7 M (docs/validation.md)
 output:
   path: out/m87.exr
   aovs: all
