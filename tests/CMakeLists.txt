@@ -25,6 +25,7 @@ endforeach()
 add_executable(umbra-exrcheck exrcheck.c)
 target_link_libraries(umbra-exrcheck PRIVATE umbra_io m)
 set_tests_properties(test_kerr test_kerr_render PROPERTIES LABELS "kerr;extreme")
+set_tests_properties(test_kerr_lensing PROPERTIES LABELS "unit;kerr")
 
 # Crafted EXR files (tests/hostile_exr.h): the reader's unit test writes them itself, the
 # end-to-end script with umbra-hostile-exr.
