@@ -1,6 +1,6 @@
 /*
  * test_kerr_lensing.c - the closed-form Kerr orbit (kerr_exact.h) against published lensing:
- * the weak-deflection series of equatorial rays.
+ * the weak-deflection series of equatorial rays, and the photon ring's demagnification.
  *
  * A ray in the equatorial plane with impact parameter b (Bardeen's |alpha| for a distant
  * observer at theta_o = 90 deg, beta = 0) is bent by
@@ -18,6 +18,7 @@
  * (3e-8), so the test pins the frame dragging's first two orders and the a^2 term's sign.
  */
 #include <math.h>
+#include <stdio.h>
 
 #include "check.h"
 #include "physics/constants.h"
@@ -71,8 +72,99 @@ static void test_weak_deflection(void)
     printf("weak deflection: worst |closed form - series| b^4 = %.1f\n", worst);
 }
 
+/* K(m) by the arithmetic-geometric mean (m < 1, negative too): independent of elliptic.c */
+static double ellk(double m)
+{
+    double x = 1.0, y = sqrt(1.0 - m);
+    for (int i = 0; i < 40; i++) {
+        const double t = 0.5 * (x + y);
+        y = sqrt(x * y);
+        x = t;
+    }
+    return UMB_PI / (2.0 * x);
+}
+
+/* Equatorial crossings of the escaping ray at the critical point (al, be) pushed out by a
+ * factor 1 + d on the screen; -1 if it is not an escaping closed-form orbit. */
+static int crossings(double a, double th, double al, double be, double d)
+{
+    umb_kerr_ray ray;
+    umb_kx_orbit o;
+    if (umb_kerr_ray_distant(a, th, al * (1.0 + d), be * (1.0 + d), &ray) != 0 ||
+        umb_kx_orbit_init(&o, &ray, 0) != 0 || !o.escapes)
+        return -1;
+    return umb_kx_crossing_count(&o);
+}
+
+/*
+ * Each equatorial crossing more is a ray e^-gamma closer to the critical curve: gamma is the
+ * Lyapunov exponent of the photon shell's orbit r~ per half libration (Gralla and Lupsasca 2020,
+ * PRD 101 044031; Johnson et al. 2020, Sci. Adv. 6 eaaz1310):
+ *     gamma = 4 r~ sqrt(chi) / sqrt(-u- a^2) K(u+/u-),  chi = 1 - Delta(r~) / (r~ (r~ - 1)^2),
+ *     u+- = D +- sqrt(D^2 + eta/a^2),  D = (1 - (eta + lambda^2)/a^2) / 2,
+ * pi for Schwarzschild (a subring e^-pi = 1/23 the width of the one before). Measured here: the
+ * screen offsets d_n at which the crossing count steps from n to n + 1 (bisection in ln d) for
+ * the next four steps from d = 0.1, and ln(d_n / d_n+1) / gamma, which tends to 1 with an error
+ * shrinking by about e^-gamma a step (the ray's approach is exponential only asymptotically).
+ */
+static void test_ring_demagnification(void)
+{
+    static const double spins[] = {0.001, 0.5, 0.9, 0.998, -0.7};
+    static const double incl[] = {17.0, 60.0, 90.0};
+    for (size_t i = 0; i < sizeof spins / sizeof spins[0]; i++)
+        for (size_t j = 0; j < sizeof incl / sizeof incl[0]; j++) {
+            const double a = spins[i], th = incl[j] * UMB_PI / 180.0;
+            double r_lo = -1.0, r_hi = -1.0, al, be;
+            for (double r = 1.0; r <= 4.5; r += 1e-3) /* the orbits seen from th */
+                if (umb_kerr_critical_screen(a, th, r, &al, &be) == 0 && be > 0.0) {
+                    if (r_lo < 0.0)
+                        r_lo = r;
+                    r_hi = r;
+                }
+            CHECK(r_lo > 0.0);
+            const double r = 0.5 * (r_lo + r_hi);
+            CHECK(umb_kerr_critical_screen(a, th, r, &al, &be) == 0);
+            double lam, eta;
+            umb_kerr_critical(a, r, &lam, &eta);
+            const double delta = r * r - 2.0 * r + a * a;
+            const double chi = 1.0 - delta / (r * (r - 1.0) * (r - 1.0));
+            const double dd = 0.5 * (1.0 - (eta + lam * lam) / (a * a));
+            const double root = sqrt(dd * dd + eta / (a * a));
+            const double up = dd + root, um = dd - root;
+            const double gamma = 4.0 * r * sqrt(chi) / sqrt(-um * a * a) * ellk(up / um);
+            double prev = 0.0, lo = log(0.1), dev[4];
+            const int n0 = crossings(a, th, al, be, 0.1);
+            CHECK(n0 >= 0);
+            int steps = 0;
+            for (int n = n0; n < n0 + 5; n++) {
+                double L = lo, H = log(1e-15);
+                CHECK(crossings(a, th, al, be, exp(H)) > n);
+                for (int it = 0; it < 100; it++) {
+                    const double M = 0.5 * (L + H);
+                    if (crossings(a, th, al, be, exp(M)) <= n)
+                        L = M;
+                    else
+                        H = M;
+                }
+                if (n > n0)
+                    dev[steps++] = (prev - L) / gamma - 1.0;
+                prev = L;
+                lo = L;
+            }
+            printf("a = %6.3f, inclination %2.0f: r~ %.4f gamma %.6f, ln(d_n/d_n+1)/gamma - 1 ="
+                   " %.1e %.1e %.1e %.1e\n", a, incl[j], r, gamma, dev[0], dev[1], dev[2],
+                   dev[3]);
+            if (a == 0.001)
+                CHECK_NEAR(gamma, UMB_PI, 1e-5);
+            CHECK(fabs(dev[2]) < 2e-3 && fabs(dev[3]) < 2e-4);
+            for (int k = 1; k < 4; k++) /* converging like e^-gamma a step */
+                CHECK(fabs(dev[k]) < 0.3 * fabs(dev[k - 1]) + 1e-6);
+        }
+}
+
 int main(void)
 {
     test_weak_deflection();
+    test_ring_demagnification();
     CHECK_DONE();
 }
