@@ -40,6 +40,17 @@ static int check_failures = 0;
         }                                                                                   \
     } while (0)
 
+/* Like CHECK, plus a printf-style account of what was found instead. */
+#define CHECK_MSG(cond, ...)                                                         \
+    do {                                                                             \
+        if (!(cond)) {                                                               \
+            fprintf(stderr, "%s:%d: check failed: %s: ", __FILE__, __LINE__, #cond); \
+            fprintf(stderr, __VA_ARGS__);                                            \
+            fputc('\n', stderr);                                                     \
+            check_failures++;                                                        \
+        }                                                                            \
+    } while (0)
+
 #define CHECK_DONE()                                                           \
     do {                                                                       \
         if (check_failures)                                                    \

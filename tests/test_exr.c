@@ -27,26 +27,7 @@
 #define UMBRA_BINARY_DIR "/tmp"
 #endif
 
-static int failures;
-
-#define CHECK(cond)                                                                          \
-    do {                                                                                     \
-        if (!(cond)) {                                                                       \
-            fprintf(stderr, "%s:%d: check failed: %s\n", __FILE__, __LINE__, #cond);         \
-            failures++;                                                                      \
-        }                                                                                    \
-    } while (0)
-
-/* Like CHECK, plus a printf-style account of what was found instead. */
-#define CHECK_MSG(cond, ...)                                                                 \
-    do {                                                                                     \
-        if (!(cond)) {                                                                       \
-            fprintf(stderr, "%s:%d: check failed: %s: ", __FILE__, __LINE__, #cond);         \
-            fprintf(stderr, __VA_ARGS__);                                                    \
-            fputc('\n', stderr);                                                             \
-            failures++;                                                                      \
-        }                                                                                    \
-    } while (0)
+#include "check.h"
 
 static char testdir[1024];
 
@@ -817,8 +798,8 @@ int main(void)
 
     free_test_image(&t);
     remove_testdir();
-    if (failures) {
-        fprintf(stderr, "test_exr: %d check(s) failed\n", failures);
+    if (check_failures) {
+        fprintf(stderr, "test_exr: %d check(s) failed\n", check_failures);
         return 1;
     }
     printf("test_exr: all checks passed\n");

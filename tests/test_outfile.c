@@ -17,17 +17,6 @@
 #include "check.h"
 #include "io/outfile.h"
 
-/* Like CHECK, plus a printf-style account of what was found instead. */
-#define CHECK_MSG(cond, ...)                                                         \
-    do {                                                                             \
-        if (!(cond)) {                                                               \
-            fprintf(stderr, "%s:%d: check failed: %s: ", __FILE__, __LINE__, #cond); \
-            fprintf(stderr, __VA_ARGS__);                                            \
-            fputc('\n', stderr);                                                     \
-            check_failures++;                                                        \
-        }                                                                            \
-    } while (0)
-
 static char dir[512];
 
 static const char *in_dir(char *buf, size_t n, const char *name)

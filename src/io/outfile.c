@@ -354,14 +354,18 @@ int umb_outfile_open(umb_outfile *f, const char *path, char *err, size_t errlen)
     return fail_errno(err, errlen, path, "", e);
 }
 
-int umb_outfile_write(umb_outfile *f, const void *buf, size_t n, char *err, size_t errlen)
+/* Writes all n bytes, at the file position (offset < 0) or at offset, across short writes and
+ * EINTR. */
+static int write_all(umb_outfile *f, const void *buf, size_t n, int64_t offset, char *err,
+                     size_t errlen)
 {
     const char *p = buf;
     size_t done = 0;
     if (f->fd < 0)
         return fail_errno(err, errlen, f->path, "", EBADF);
     while (done < n) {
-        const ssize_t w = write(f->fd, p + done, n - done);
+        const ssize_t w = offset < 0 ? write(f->fd, p + done, n - done)
+                                     : pwrite(f->fd, p + done, n - done, (off_t)(offset + done));
         if (w < 0 && errno == EINTR)
             continue;
         if (w <= 0)
@@ -371,24 +375,17 @@ int umb_outfile_write(umb_outfile *f, const void *buf, size_t n, char *err, size
     return 0;
 }
 
+int umb_outfile_write(umb_outfile *f, const void *buf, size_t n, char *err, size_t errlen)
+{
+    return write_all(f, buf, n, -1, err, errlen);
+}
+
 int umb_outfile_pwrite(umb_outfile *f, const void *buf, size_t n, uint64_t offset, char *err,
                        size_t errlen)
 {
-    const char *p = buf;
-    size_t done = 0;
-    if (f->fd < 0)
-        return fail_errno(err, errlen, f->path, "", EBADF);
     if (offset > (uint64_t)INT64_MAX - n)
-        return fail_errno(err, errlen, f->path, "", EFBIG);
-    while (done < n) {
-        const ssize_t w = pwrite(f->fd, p + done, n - done, (off_t)(offset + done));
-        if (w < 0 && errno == EINTR)
-            continue;
-        if (w <= 0)
-            return fail_errno(err, errlen, f->path, "", w < 0 ? errno : EIO);
-        done += (size_t)w;
-    }
-    return 0;
+        return fail_errno(err, errlen, f->path, "", f->fd < 0 ? EBADF : EFBIG);
+    return write_all(f, buf, n, (int64_t)offset, err, errlen);
 }
 
 int umb_outfile_finish(umb_outfile *f, char *err, size_t errlen)
