@@ -17,6 +17,7 @@
 #include <string.h>
 
 #include "check.h"
+#include "screen_ray.h"
 #include "physics/analytic.h"
 #include "physics/constants.h"
 #include "physics/geodesic.h"
@@ -658,22 +659,6 @@ static void test_kx_double_roots(void)
     printf("kx nearly double roots: %d rays, class equal to the tracer's at d = 1e-8; of 24 "
            "exact double roots %d traced (finite, resolved), the rest refused\n",
            st.rays, exact_traced);
-}
-
-/* The Schwarzschild ray of a distant screen point (as tests/test_kerr_exact.c). */
-static void schw_from_screen(double th, double alpha, double beta, umb_ray *sr)
-{
-    const double er[3] = {sin(th), 0.0, cos(th)}, eth[3] = {cos(th), 0.0, -sin(th)};
-    const double eph[3] = {0.0, 1.0, 0.0};
-    const double b = sqrt(alpha * alpha + beta * beta);
-    for (int i = 0; i < 3; i++) {
-        sr->ex[i] = er[i];
-        sr->ey[i] = (alpha * eph[i] - beta * eth[i]) / b;
-    }
-    sr->u0 = 0.0;
-    sr->w0 = 1.0 / b;
-    sr->b = b;
-    sr->radial = 0;
 }
 
 /* a -> 0: at a = +-1e-9 the closed form joins umb_trace_analytic (Schwarzschild) continuously:

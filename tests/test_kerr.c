@@ -16,6 +16,7 @@
 #include <string.h>
 
 #include "check.h"
+#include "screen_ray.h"
 #include "physics/constants.h"
 #include "physics/disk.h"
 #include "physics/geodesic.h"
@@ -373,21 +374,6 @@ static void test_camera(void)
 }
 
 /* a = 0: the Kerr tracer against the Schwarzschild one, ray by ray. */
-static void schw_from_screen(double th, double alpha, double beta, umb_ray *sr)
-{
-    const double er[3] = {sin(th), 0.0, cos(th)}, eth[3] = {cos(th), 0.0, -sin(th)};
-    const double eph[3] = {0.0, 1.0, 0.0};
-    const double b = sqrt(alpha * alpha + beta * beta);
-    for (int i = 0; i < 3; i++) {
-        sr->ex[i] = er[i];
-        sr->ey[i] = (alpha * eph[i] - beta * eth[i]) / b;
-    }
-    sr->u0 = 0.0;
-    sr->w0 = 1.0 / b;
-    sr->b = b;
-    sr->radial = 0;
-}
-
 static void compare_schw(const umb_trace_result *k, const umb_trace_result *s, int *bad)
 {
     int ok = k->hit == s->hit && k->order == s->order && result_finite(k);
