@@ -151,6 +151,9 @@ static void print_attr_value(const umb_exr_image *img, const umb_exr_read_attr *
     case UMB_EXR_ATTR_INT:
         printf("%d", a->i);
         break;
+    case UMB_EXR_ATTR_RATIONAL: /* write-only types: the reader reports them as strings */
+    case UMB_EXR_ATTR_TIMECODE:
+        break;
     }
 }
 
@@ -163,6 +166,8 @@ static const char *attr_type_name(const umb_exr_image *img, const umb_exr_read_a
     case UMB_EXR_ATTR_FLOAT: return "float";
     case UMB_EXR_ATTR_DOUBLE: return "double";
     case UMB_EXR_ATTR_INT: return "int";
+    case UMB_EXR_ATTR_RATIONAL: return "rational";
+    case UMB_EXR_ATTR_TIMECODE: return "timecode";
     }
     return "?";
 }

@@ -306,6 +306,9 @@ static void check_part(const umb_exr_part *want, const umb_exr_image *got, const
         case UMB_EXR_ATTR_INT:
             CHECK_MSG(ga->i == wa->i, "%s: attribute %s = %d", ctx, wa->name, ga->i);
             break;
+        case UMB_EXR_ATTR_RATIONAL: /* write-only: not in this test's files */
+        case UMB_EXR_ATTR_TIMECODE:
+            break;
         }
     }
     CHECK_MSG(got->has_chromaticities == want->has_chromaticities, "%s: has_chromaticities %d",

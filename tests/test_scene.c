@@ -496,7 +496,7 @@ static void test_unknown_keys(void)
 {
     EXPECT_MSG("camera:\n  fov: 40\n  foo: 1\n", NOSETS,
                "config/scenes/x.yaml:3: unknown key 'camera.foo' (known keys in camera: model, "
-               "distance, fov, screen, inclination, roll)");
+               "distance, fov, screen, inclination, roll, azimuth, yaw, pitch)");
     EXPECT_ERR("image:\n  width: 10\nlights:\n  - sun\n", NOSETS, "x.yaml:3:",
                "unknown key 'lights'",
                "spacetime, camera, image, disk, integrator, sky, animation, output");
@@ -772,7 +772,7 @@ static void test_print_keys(void)
     int lines = 0;
     for (char *p = buf; *p; p++)
         lines += *p == '\n';
-    CHECK_INT(lines, 2 + 41);   /* header, rule, one row per key */
+    CHECK_INT(lines, 2 + 44);   /* header, rule, one row per key */
     free(buf);
 }
 

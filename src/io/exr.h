@@ -26,15 +26,21 @@ typedef struct {
     umb_exr_pixel_type type;   /* stored type; data is always float */
 } umb_exr_channel;
 
-typedef enum { UMB_EXR_ATTR_STRING, UMB_EXR_ATTR_FLOAT, UMB_EXR_ATTR_DOUBLE, UMB_EXR_ATTR_INT }
-    umb_exr_attr_type;
+/* RATIONAL and TIMECODE are written only (OpenEXR's framesPerSecond and timeCode); the reader
+ * reports them as other types. */
+typedef enum {
+    UMB_EXR_ATTR_STRING, UMB_EXR_ATTR_FLOAT, UMB_EXR_ATTR_DOUBLE, UMB_EXR_ATTR_INT,
+    UMB_EXR_ATTR_RATIONAL, UMB_EXR_ATTR_TIMECODE
+} umb_exr_attr_type;
 
 typedef struct {
     const char *name;
     umb_exr_attr_type type;
     const char *s;             /* STRING */
     double d;                  /* FLOAT, DOUBLE */
-    int i;                     /* INT */
+    int i;                     /* INT; RATIONAL: the numerator, d the denominator (a whole
+                                  number, 1 to 2^32 - 1); TIMECODE: the timeAndFlags bits
+                                  (SMPTE 12M packing, OpenEXR's ImfTimeCode.h), userData 0 */
 } umb_exr_attr;
 
 typedef struct {

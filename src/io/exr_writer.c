@@ -153,10 +153,14 @@ static int validate(const char *path, const umb_exr_part *parts, int nparts,
                 return fail(err, errlen, path,
                             "attribute name \"%s\" is %zu bytes long (OpenEXR allows at most %d)",
                             at->name, len, MAX_NAME_LEN);
+            if (at->type == UMB_EXR_ATTR_RATIONAL && !(at->d >= 1.0 && at->d <= 4294967295.0))
+                return fail(err, errlen, path, "rational attribute \"%s\" has denominator %g",
+                            at->name, at->d);
             if (at->type == UMB_EXR_ATTR_STRING && !at->s)
                 return fail(err, errlen, path, "string attribute \"%s\" has no value", at->name);
             if (at->type != UMB_EXR_ATTR_STRING && at->type != UMB_EXR_ATTR_FLOAT &&
-                at->type != UMB_EXR_ATTR_DOUBLE && at->type != UMB_EXR_ATTR_INT)
+                at->type != UMB_EXR_ATTR_DOUBLE && at->type != UMB_EXR_ATTR_INT &&
+                at->type != UMB_EXR_ATTR_RATIONAL && at->type != UMB_EXR_ATTR_TIMECODE)
                 return fail(err, errlen, path, "attribute \"%s\" has an unknown type", at->name);
         }
     }
@@ -210,6 +214,16 @@ static exr_result_t define_part(exr_context_t ctxt, const umb_exr_part *pt,
         case UMB_EXR_ATTR_FLOAT: rv = exr_attr_set_float(ctxt, idx, at->name, (float)at->d); break;
         case UMB_EXR_ATTR_DOUBLE: rv = exr_attr_set_double(ctxt, idx, at->name, at->d); break;
         case UMB_EXR_ATTR_INT: rv = exr_attr_set_int(ctxt, idx, at->name, at->i); break;
+        case UMB_EXR_ATTR_RATIONAL: {
+            const exr_attr_rational_t q = {at->i, (uint32_t)at->d};
+            rv = exr_attr_set_rational(ctxt, idx, at->name, &q);
+            break;
+        }
+        case UMB_EXR_ATTR_TIMECODE: {
+            const exr_attr_timecode_t tc = {(uint32_t)at->i, 0};
+            rv = exr_attr_set_timecode(ctxt, idx, at->name, &tc);
+            break;
+        }
         }
         if (rv != EXR_ERR_SUCCESS)
             return rv;

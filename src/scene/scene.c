@@ -16,6 +16,7 @@
 #include "io/escape.h"
 #include "physics/isco.h"
 #include "physics/kerr.h"
+#include "scene/curve.h"
 #include "scene/yaml_tree.h"
 
 #include <errno.h>
@@ -58,6 +59,7 @@ typedef struct {
     const char *const *words;     /* T_ENUM/T_BOOL: words[v] is value v; NULL-terminated */
     size_t off, size;             /* where the value lives in umb_scene */
     size_t flag_off;              /* T_WORD_OR_FLOAT: int set to 1 when the word is given */
+    const char *fixed;            /* float keys only: why it cannot be keyframed (NULL: it can) */
 } key_spec;
 
 static const char *const bool_words[] = {"false", "true", NULL};
@@ -107,6 +109,17 @@ static const key_spec schema[] = {
     {.key = "camera.roll", .type = T_FLOAT, .def = "0", .allowed = "-360 to 360 degrees",
      .meaning = "rotation of the camera about its view axis, in degrees",
      .bounds = LO_INC | HI_INC, .lo = -360, .hi = 360, AT(camera.roll)},
+    {.key = "camera.azimuth", .type = T_FLOAT, .def = "0", .allowed = "-36000 to 36000 degrees",
+     .meaning = "Boyer-Lindquist azimuth phi of the camera about +z (the spin axis), in degrees: "
+                "keyframe it to orbit the hole",
+     .bounds = LO_INC | HI_INC, .lo = -36000, .hi = 36000, AT(camera.azimuth)},
+    {.key = "camera.yaw", .type = T_FLOAT, .def = "0", .allowed = "-360 to 360 degrees",
+     .meaning = "view turned right (toward +e_phi) from the direction of the hole, in degrees, "
+                "before camera.pitch and camera.roll; pinhole only (docs/camera.md)",
+     .bounds = LO_INC | HI_INC, .lo = -360, .hi = 360, AT(camera.yaw)},
+    {.key = "camera.pitch", .type = T_FLOAT, .def = "0", .allowed = "-90 to 90 degrees",
+     .meaning = "view tilted up (toward -e_theta) after camera.yaw, in degrees; pinhole only",
+     .bounds = LO_INC | HI_INC, .lo = -90, .hi = 90, AT(camera.pitch)},
 
     {.key = "image.width", .type = T_INT, .def = "640", .allowed = "1 to 65536 pixels",
      .meaning = "image width in pixels",
@@ -206,10 +219,12 @@ static const key_spec schema[] = {
 
     {.key = "animation.time", .type = T_FLOAT, .def = "0", .allowed = "-1e9 to 1e9 s",
      .meaning = "scene time of this render, in seconds (sky drift)",
-     .bounds = LO_INC | HI_INC, .lo = -1e9, .hi = 1e9, AT(animation.time)},
+     .bounds = LO_INC | HI_INC, .lo = -1e9, .hi = 1e9, AT(animation.time),
+     .fixed = "it is the time the curves are evaluated at"},
     {.key = "animation.fps", .type = T_FLOAT, .def = "24", .allowed = "> 0 and <= 1e6",
      .meaning = "frames per second of scene time, for sequences",
-     .bounds = LO_EXC | HI_INC, .lo = 0, .hi = 1e6, AT(animation.fps)},
+     .bounds = LO_EXC | HI_INC, .lo = 0, .hi = 1e6, AT(animation.fps),
+     .fixed = "it maps frames to scene time"},
 
     {.key = "output.path", .type = T_STRING, .def = "umbra.exr", .allowed = "a non-empty path",
      .meaning = "OpenEXR file to write", AT(output.path)},
@@ -230,14 +245,33 @@ static const key_spec schema[] = {
      .bounds = LO_INC | HI_INC, .lo = 0, .hi = 1000, AT(output.spectral.bins)},
     {.key = "output.spectral.min", .type = T_FLOAT, .def = "380", .allowed = "100 to 100000 nm",
      .meaning = "lower wavelength edge of the first spectral bin, in nm",
-     .bounds = LO_INC | HI_INC, .lo = 100, .hi = 100000, AT(output.spectral.min)},
+     .bounds = LO_INC | HI_INC, .lo = 100, .hi = 100000, AT(output.spectral.min),
+     .fixed = "every frame of a sequence has the same channels"},
     {.key = "output.spectral.max", .type = T_FLOAT, .def = "780",
      .allowed = "> output.spectral.min, up to 100000 nm",
      .meaning = "upper wavelength edge of the last spectral bin, in nm",
-     .bounds = LO_INC | HI_INC, .lo = 100, .hi = 100000, AT(output.spectral.max)},
+     .bounds = LO_INC | HI_INC, .lo = 100, .hi = 100000, AT(output.spectral.max),
+     .fixed = "every frame of a sequence has the same channels"},
 };
 
 #define NKEYS (sizeof schema / sizeof schema[0])
+
+_Static_assert(NKEYS <= UMB_SCENE_MAX_ANIM, "every key fits the animation table");
+
+/* A key can be keyframed when it is a number (a float, or the float of a word-or-float key). */
+static int animatable(const key_spec *k)
+{
+    return (k->type == T_FLOAT || k->type == T_WORD_OR_FLOAT) && !k->fixed;
+}
+
+/* The keyframed keys of a scene, in schema order. */
+struct umb_scene_anim {
+    int n;
+    struct {
+        int key;               /* schema index */
+        umb_curve curve;
+    } item[UMB_SCENE_MAX_ANIM];
+};
 
 /* ------------------------------------------------------------------------------------------ */
 /* Schema look-ups.                                                                           */
@@ -716,8 +750,147 @@ static int conv_aovs(const ctx *c, const key_spec *k, const umb_ynode *n, umb_sc
     return 0;
 }
 
+/* ------------------------------------------------------------------------------------------ */
+/* Keyframes: {keys: [[t, v], ...], interpolation: linear|smooth} for a float key.            */
+
+static const umb_curve *curve_of(const umb_scene *s, int key)
+{
+    for (int i = 0; s->anim && i < s->anim->n; i++)
+        if (s->anim->item[i].key == key)
+            return &s->anim->item[i].curve;
+    return NULL;
+}
+
+/* One number of a [time, value] pair, with the message when it is not one. */
+static int pair_number(const ctx *c, const key_spec *k, size_t i, const char *what,
+                       const umb_ynode *n, double *out)
+{
+    char v[SHOW_MAX + 16];
+    const num_status st = n->kind == UMB_YNODE_SCALAR && n->plain ? parse_double(n->text, out)
+                                                                   : NUM_NOT;
+    if (st == NUM_OK)
+        return 0;
+    return failat(c, n->origin, n->line, "%s.keys[%zu]: %s %s is not a finite number "
+                  "(allowed: [time_s, value] pairs of numbers)", k->key, i, what,
+                  quoted(n, v, sizeof v));
+}
+
+/* Every value the curve takes within the key's range: the extrema (curve.h) are checked, and a
+ * failure names the key (or the segment's first key) that reaches the bad value. */
+static int check_curve_range(const ctx *c, const key_spec *k, const umb_ynode *keys,
+                             const umb_curve *cv)
+{
+    umb_curve_extent e;
+    umb_curve_range(cv, &e);
+    const int bad_lo = !in_range(k, e.lo), bad_hi = !in_range(k, e.hi);
+    if (!bad_lo && !bad_hi)
+        return 0;
+    const double v = bad_lo ? e.lo : e.hi, t = bad_lo ? e.t_lo : e.t_hi;
+    const size_t at = bad_lo ? e.k_lo : e.k_hi;
+    const umb_ynode *item = keys->items[at];
+    char vb[32], tb[32], a[256];
+    const int on_key = t == cv->t[at];
+    return failat(c, item->origin, item->line, "%s.keys[%zu]: the curve reaches %s at t = %s s%s "
+                  "(allowed: %s)", k->key, at, fmt_double(v, vb, sizeof vb),
+                  fmt_double(t, tb, sizeof tb), on_key ? "" : ", between this key and the next",
+                  allowed_text(k, a, sizeof a));
+}
+
+/* Parses a keyframe mapping into the scene's animation table (the value stored now is
+ * replaced by the one at animation.time once every key is read). */
+static int conv_curve(const ctx *c, const key_spec *k, const umb_ynode *n, umb_scene *s)
+{
+    char v[SHOW_MAX + 16];
+    const umb_ynode *keys = NULL, *interp = NULL;
+    for (size_t i = 0; i < n->n; i++) {
+        const umb_yentry *e = &n->entries[i];
+        if (!strcmp(e->key, "keys"))
+            keys = e->value;
+        else if (!strcmp(e->key, "interpolation"))
+            interp = e->value;
+        else
+            return failat(c, e->origin, e->line, "%s: unknown keyframe entry '%s' (allowed: keys, "
+                          "interpolation)", k->key, e->key);
+    }
+    umb_curve_interp mode = UMB_CURVE_LINEAR;
+    if (interp) {
+        if (interp->kind == UMB_YNODE_SCALAR && !strcmp(interp->text, "smooth"))
+            mode = UMB_CURVE_SMOOTH;
+        else if (!(interp->kind == UMB_YNODE_SCALAR && !strcmp(interp->text, "linear")))
+            return failat(c, interp->origin, interp->line, "%s.interpolation: %s is not allowed "
+                          "(allowed: linear, smooth)", k->key, quoted(interp, v, sizeof v));
+    }
+    if (keys->kind != UMB_YNODE_SEQUENCE || keys->n == 0)
+        return failat(c, keys->origin, keys->line, "%s.keys: %s is not a list of keys (allowed: "
+                      "at least one [time_s, value] pair, times increasing)", k->key,
+                      keys->kind == UMB_YNODE_SEQUENCE ? "an empty list" : quoted(keys, v, sizeof v));
+    double *tv = malloc(2 * keys->n * sizeof *tv);
+    if (!tv)
+        return failat(c, n->origin, n->line, "%s: out of memory", k->key);
+    double *t = tv, *val = tv + keys->n;
+    int rc = 0;
+    for (size_t i = 0; i < keys->n && !rc; i++) {
+        const umb_ynode *p = keys->items[i];
+        if (p->kind != UMB_YNODE_SEQUENCE || p->n != 2) {
+            rc = failat(c, p->origin, p->line, "%s.keys[%zu]: %s is not a [time_s, value] pair",
+                        k->key, i, p->kind == UMB_YNODE_SEQUENCE ? "a list without 2 items"
+                                                                   : quoted(p, v, sizeof v));
+            break;
+        }
+        rc = pair_number(c, k, i, "time", p->items[0], &t[i]) ||
+             pair_number(c, k, i, "value", p->items[1], &val[i]);
+        if (!rc && !(t[i] >= -1e9 && t[i] <= 1e9))
+            rc = failat(c, p->origin, p->line, "%s.keys[%zu]: time %s is out of range (allowed: "
+                        "-1e9 to 1e9 s)", k->key, i, raw(p->items[0], v, sizeof v));
+        if (!rc && i && !(t[i] > t[i - 1])) {
+            char a[32], b[32];
+            rc = failat(c, p->origin, p->line, "%s.keys[%zu]: time %s is not after the previous "
+                        "key's %s (allowed: strictly increasing times)", k->key, i,
+                        fmt_double(t[i], a, sizeof a), fmt_double(t[i - 1], b, sizeof b));
+        }
+    }
+    umb_curve cv;
+    if (!rc && umb_curve_init(&cv, t, val, keys->n, mode))
+        rc = failat(c, n->origin, n->line, "%s: out of memory", k->key);
+    free(tv);
+    if (rc)
+        return rc;
+    if (check_curve_range(c, k, keys, &cv)) {
+        umb_curve_free(&cv);
+        return -1;
+    }
+    if (!s->anim && !(s->anim = calloc(1, sizeof *s->anim))) {
+        umb_curve_free(&cv);
+        return failat(c, n->origin, n->line, "%s: out of memory", k->key);
+    }
+    s->anim->item[s->anim->n].key = (int)(k - schema);
+    s->anim->item[s->anim->n++].curve = cv;
+    store_double(s, k->off, cv.v[0]);
+    return 0;
+}
+
+/* A mapping given for a key: keyframes where the key takes them, else one clear refusal. */
+static int conv_mapping(const ctx *c, const key_spec *k, const umb_ynode *n, umb_scene *s)
+{
+    if (animatable(k)) {
+        if (k->type == T_WORD_OR_FLOAT)
+            store_flag(s, k->flag_off, 0);
+        return conv_curve(c, k, n, s);
+    }
+    if (k->fixed)
+        return failat(c, n->origin, n->line, "%s cannot be keyframed: %s (allowed: a number)",
+                      k->key, k->fixed);
+    char t[32], a[256];
+    return failat(c, n->origin, n->line, "%s cannot be keyframed: it is %s %s, and only float "
+                  "keys take {keys: ...} (allowed: %s)", k->key,
+                  k->type == T_INT || k->type == T_ENUM ? "an" : "a", type_name(k, t, sizeof t),
+                  allowed_text(k, a, sizeof a));
+}
+
 static int convert(const ctx *c, const key_spec *k, const umb_ynode *n, umb_scene *s)
 {
+    if (n->kind == UMB_YNODE_MAPPING && umb_ynode_find(n, "keys"))
+        return conv_mapping(c, k, n, s);
     switch (k->type) {
     case T_FLOAT: return conv_float(c, k, n, s, "a number");
     case T_INT: return conv_int(c, k, n, s);
@@ -738,7 +911,8 @@ static int convert(const ctx *c, const key_spec *k, const umb_ynode *n, umb_scen
     return failat(c, n->origin, n->line, "%s: internal error: unknown key type", k->key);
 }
 
-/* Every key in schema order: the node given for it, else its default text. */
+/* Every key in schema order: the node given for it, else its default text; then the keyframed
+ * keys at animation.time. */
 static int convert_all(const ctx *c, const umb_ynode *const found[], umb_scene *s)
 {
     for (size_t i = 0; i < NKEYS; i++) {
@@ -747,7 +921,43 @@ static int convert_all(const ctx *c, const umb_ynode *const found[], umb_scene *
         if (convert(c, &schema[i], found[i] ? found[i] : &def, s))
             return -1;
     }
+    for (int i = 0; s->anim && i < s->anim->n; i++)
+        store_double(s, schema[s->anim->item[i].key].off,
+                     umb_curve_eval(&s->anim->item[i].curve, s->animation.time));
     return 0;
+}
+
+/* The smallest and largest value key k takes at any time. */
+static void key_range(const umb_scene *s, const char *key, double *lo, double *hi)
+{
+    const int k = key_index(key);
+    const umb_curve *cv = curve_of(s, k);
+    if (!cv) {
+        *lo = *hi = load_double(s, schema[k].off);
+        return;
+    }
+    umb_curve_extent e;
+    umb_curve_range(cv, &e);
+    *lo = e.lo, *hi = e.hi;
+}
+
+/* The largest horizon radius over the spin's curve: r+ grows as |a| falls. */
+static double horizon_max(const umb_scene *s)
+{
+    double lo, hi;
+    key_range(s, "spacetime.spin", &lo, &hi);
+    return umb_kerr_horizon(lo <= 0.0 && hi >= 0.0 ? 0.0 : fmin(fabs(lo), fabs(hi)));
+}
+
+/* The value text for a cross-key message: what was typed, or the value a curve reaches. */
+static const char *val_text(const umb_ynode *n, double v, char *buf, size_t len)
+{
+    if (n && n->kind == UMB_YNODE_SCALAR)
+        return raw(n, buf, len);
+    char num[32];
+    snprintf(buf, len, "%s%s", fmt_double(v, num, sizeof num),
+             n ? " (a value its keyframes reach)" : "");
+    return buf;
 }
 
 /* ------------------------------------------------------------------------------------------ */
@@ -756,47 +966,64 @@ static int convert_all(const ctx *c, const umb_ynode *const found[], umb_scene *
 /* Checks that depend on the spin: radii outside its horizon, a method that handles it. */
 static int check_supported(const ctx *c, const umb_scene *s, const umb_ynode *const found[])
 {
-    char v[SHOW_MAX + 16], h[32];
-    const double rp = umb_kerr_horizon(s->spacetime.spin);
+    /* With keyframes, each check holds for every pair of values the curves reach. */
+    char v[SHOW_MAX + 48], h[32];
+    const double rp = horizon_max(s);
+    double lo, hi, slo, shi;
     snprintf(h, sizeof h, "%.6g", rp);
-    if (!(s->camera.distance > rp)) {
+    key_range(s, "camera.distance", &lo, &hi);
+    if (!(lo > rp)) {
         const umb_ynode *n = found[key_index("camera.distance")];
         return failat(c, n ? n->origin : ORIGIN_DEFAULT, n ? n->line : 0,
                       "camera.distance: %s is out of range (allowed: > %s M, outside the "
-                      "horizon, and <= 1e12 M)",
-                      n ? raw(n, v, sizeof v) : fmt_double(s->camera.distance, v, sizeof v), h);
+                      "horizon, and <= 1e12 M)", val_text(n, lo, v, sizeof v), h);
     }
-    if (!s->disk.inner_is_isco && !(s->disk.inner >= rp)) {
+    key_range(s, "disk.inner", &lo, &hi);
+    if (!s->disk.inner_is_isco && !(lo >= rp)) {
         const umb_ynode *n = found[key_index("disk.inner")];
         return failat(c, n ? n->origin : ORIGIN_DEFAULT, n ? n->line : 0,
                       "disk.inner: %s is out of range (allowed: isco, or a radius >= %s M, the "
-                      "horizon)",
-                      n ? raw(n, v, sizeof v) : fmt_double(s->disk.inner, v, sizeof v), h);
+                      "horizon)", val_text(n, lo, v, sizeof v), h);
     }
+    /* A distant camera looks along its line of sight: it has no direction to turn. */
+    key_range(s, "camera.yaw", &lo, &hi);
+    key_range(s, "camera.pitch", &slo, &shi);
+    if (s->camera.model == UMB_CAMERA_DISTANT && (lo != 0.0 || hi != 0.0 || slo != 0.0 ||
+                                                  shi != 0.0)) {
+        const umb_ynode *n = found[key_index(lo != 0.0 || hi != 0.0 ? "camera.yaw"
+                                                                     : "camera.pitch")];
+        return failat(c, n ? n->origin : ORIGIN_DEFAULT, n ? n->line : 0,
+                      "%s: %s needs camera.model pinhole (allowed with distant: 0; a distant "
+                      "camera always looks along its line of sight to the hole)",
+                      lo != 0.0 || hi != 0.0 ? "camera.yaw" : "camera.pitch",
+                      val_text(n, lo != 0.0 || hi != 0.0 ? (lo != 0.0 ? lo : hi)
+                                                         : (slo != 0.0 ? slo : shi), v, sizeof v));
+    }
+    key_range(s, "spacetime.spin", &slo, &shi);
     if (s->sky.model == UMB_SKYMODEL_MAP && !strcmp(s->sky.map, "none")) {
         const umb_ynode *n = found[key_index("sky.model")];
         return failat(c, n ? n->origin : ORIGIN_DEFAULT, n ? n->line : 0,
                       "sky.model: map needs sky.map (allowed: the path of a lat-long OpenEXR)");
     }
     /* The Binet-form steppers (rk4, seed) are Schwarzschild's orbit equation. */
-    if (s->spacetime.spin != 0.0 &&
+    if ((slo != 0.0 || shi != 0.0) &&
         (s->integrator.method == UMB_METHOD_RK4 || s->integrator.method == UMB_METHOD_SEED)) {
         const umb_ynode *n = found[key_index("integrator.method")];
         return failat(c, n ? n->origin : ORIGIN_DEFAULT, n ? n->line : 0,
                       "integrator.method: %s works for spin 0 only (allowed with spin %s: "
                       "dopri5, analytic or auto)",
                       method_words[s->integrator.method],
-                      fmt_double(s->spacetime.spin, v, sizeof v));
+                      fmt_double(slo != 0.0 ? slo : shi, v, sizeof v));
     }
+    key_range(s, "disk.thickness", &lo, &hi);
     /* The slab is integrated along the steps; the closed form and the seed have none. */
-    if (s->disk.enabled && s->disk.thickness > 0.0 &&
+    if (s->disk.enabled && hi > 0.0 &&
         (s->integrator.method == UMB_METHOD_ANALYTIC || s->integrator.method == UMB_METHOD_SEED)) {
         const umb_ynode *n = found[key_index("integrator.method")];
         return failat(c, n ? n->origin : ORIGIN_DEFAULT, n ? n->line : 0,
                       "integrator.method: %s cannot integrate a soft disk (disk.thickness %s; "
                       "allowed: dopri5 or rk4)",
-                      method_words[s->integrator.method],
-                      fmt_double(s->disk.thickness, v, sizeof v));
+                      method_words[s->integrator.method], fmt_double(hi, v, sizeof v));
     }
     return 0;
 }
@@ -805,9 +1032,11 @@ static int check_supported(const ctx *c, const umb_scene *s, const umb_ynode *co
  * but the soft disk (its slab is integrated along steps). Returns 0. */
 static int resolve_method(umb_scene *s)
 {
+    double lo, hi;
+    key_range(s, "disk.thickness", &lo, &hi);  /* one method for every frame */
     if (s->integrator.method == UMB_METHOD_AUTO)
-        s->integrator.method = s->disk.enabled && s->disk.thickness > 0.0 ? UMB_METHOD_DOPRI5
-                                                                           : UMB_METHOD_ANALYTIC;
+        s->integrator.method = s->disk.enabled && hi > 0.0 ? UMB_METHOD_DOPRI5
+                                                           : UMB_METHOD_ANALYTIC;
     return 0;
 }
 
@@ -822,36 +1051,50 @@ static void resolve(umb_scene *s)
 /* A soft disk thinner than UMB_THICKNESS_MIN_REL x disk.outer could not be stepped through. */
 static int check_thickness(const ctx *c, const umb_scene *s, const umb_ynode *const found[])
 {
-    const double min = UMB_THICKNESS_MIN_REL * s->disk.outer;
-    if (!(s->disk.thickness > 0.0) || s->disk.thickness >= min)
+    /* keyframed: 0 throughout, or the limit throughout (0 and a slab are two disk models) */
+    double lo, hi, olo, ohi;
+    key_range(s, "disk.thickness", &lo, &hi);
+    key_range(s, "disk.outer", &olo, &ohi);
+    const double min = UMB_THICKNESS_MIN_REL * ohi;
+    if (!(hi > 0.0) || lo >= min)
         return 0;
     const umb_ynode *n = found[key_index("disk.thickness")];
-    char v[SHOW_MAX + 16], m[32], o[32];
+    char v[SHOW_MAX + 48], m[32], o[32];
     return failat(c, n ? n->origin : ORIGIN_DEFAULT, n ? n->line : 0,
                   "disk.thickness: %s is out of range (allowed: 0, or %s M = 1e-12 x "
                   "disk.outer %s to 100 M; a thinner slab is below the rounding of the ray's "
                   "height)",
-                  n ? raw(n, v, sizeof v) : fmt_double(s->disk.thickness, v, sizeof v),
-                  fmt_double(min, m, sizeof m), fmt_double(s->disk.outer, o, sizeof o));
+                  val_text(n, lo, v, sizeof v), fmt_double(min, m, sizeof m),
+                  fmt_double(ohi, o, sizeof o));
 }
 
 static int check_disk(const ctx *c, const umb_scene *s, const umb_ynode *const found[])
 {
-    if (s->disk.outer > s->disk.inner)
+    /* keyframed: the smallest outer edge against the largest inner one (the ISCO is largest
+     * at the smallest spin: it falls from 9 M at a = -1 to 1 M at a = 1, BPT 1972) */
+    double olo, ohi, ilo, ihi, slo, shi;
+    key_range(s, "disk.outer", &olo, &ohi);
+    key_range(s, "disk.inner", &ilo, &ihi);
+    key_range(s, "spacetime.spin", &slo, &shi);
+    if (s->disk.inner_is_isco)
+        ihi = curve_of(s, key_index("spacetime.spin"))
+                  ? fmax(umb_isco_radius(slo), umb_kerr_horizon(slo) * (1.0 + 1e-6))
+                  : s->disk.inner;
+    if (olo > ihi)
         return check_thickness(c, s, found);
     const umb_ynode *outer = found[key_index("disk.outer")];
     const umb_ynode *inner = found[key_index("disk.inner")];
     /* Point at the key that was given: outer if it was, else the inner that overtook it. */
     const umb_ynode *at = outer ? outer : inner;
-    char o[SHOW_MAX + 16], i[SHOW_MAX + 32], num[32];
+    char o[SHOW_MAX + 48], i[SHOW_MAX + 48], num[32];
     if (outer)
-        raw(outer, o, sizeof o);
+        val_text(outer, olo, o, sizeof o);
     else
         fmt_double(s->disk.outer, o, sizeof o);
     if (s->disk.inner_is_isco)
-        snprintf(i, sizeof i, "isco = %s", fmt_double(s->disk.inner, num, sizeof num));
+        snprintf(i, sizeof i, "isco = %s", fmt_double(ihi, num, sizeof num));
     else if (inner)
-        raw(inner, i, sizeof i);
+        val_text(inner, ihi, i, sizeof i);
     else
         fmt_double(s->disk.inner, i, sizeof i);
     return failat(c, at ? at->origin : ORIGIN_DEFAULT, at ? at->line : 0,
@@ -1172,9 +1415,40 @@ void umb_scene_free(umb_scene *scene)
 {
     if (!scene)
         return;
+    for (int i = 0; scene->anim && i < scene->anim->n; i++)
+        umb_curve_free(&scene->anim->item[i].curve);
+    free(scene->anim);
     free(scene->output.path);
     free(scene->sky.map);
     memset(scene, 0, sizeof *scene);
+}
+
+void umb_scene_at_time(umb_scene *scene, double time)
+{
+    scene->animation.time = time;
+    for (int i = 0; scene->anim && i < scene->anim->n; i++)
+        store_double(scene, schema[scene->anim->item[i].key].off,
+                     umb_curve_eval(&scene->anim->item[i].curve, time));
+    if (umb_scene_is_animated(scene, "spacetime.spin"))
+        resolve(scene);
+}
+
+int umb_scene_anim_count(const umb_scene *scene)
+{
+    return scene->anim ? scene->anim->n : 0;
+}
+
+const char *umb_scene_anim_key(const umb_scene *scene, int i, double *value)
+{
+    const key_spec *k = &schema[scene->anim->item[i].key];
+    *value = load_double(scene, k->off);
+    return k->key;
+}
+
+int umb_scene_is_animated(const umb_scene *scene, const char *key)
+{
+    const int k = key_index(key);
+    return k >= 0 && curve_of(scene, k) != NULL;
 }
 
 /* ------------------------------------------------------------------------------------------ */
@@ -1251,8 +1525,30 @@ static int emit_aovs(yaml_emitter_t *em, unsigned mask)
     return emit_end(em, 0);
 }
 
+/* {keys: [[t, v], ...], interpolation: ...}: the curve as it was given, so it loads again. */
+static int emit_curve(yaml_emitter_t *em, const umb_curve *cv)
+{
+    char buf[64];
+    if (emit_start(em, 1, 1) || emit_scalar(em, "keys", YAML_PLAIN_SCALAR_STYLE) ||
+        emit_start(em, 0, 1))
+        return -1;
+    for (size_t i = 0; i < cv->n; i++)
+        if (emit_start(em, 0, 1) ||
+            emit_scalar(em, fmt_double(cv->t[i], buf, sizeof buf), YAML_PLAIN_SCALAR_STYLE) ||
+            emit_scalar(em, fmt_double(cv->v[i], buf, sizeof buf), YAML_PLAIN_SCALAR_STYLE) ||
+            emit_end(em, 0))
+            return -1;
+    return emit_end(em, 0) || emit_scalar(em, "interpolation", YAML_PLAIN_SCALAR_STYLE) ||
+           emit_scalar(em, cv->interp == UMB_CURVE_SMOOTH ? "smooth" : "linear",
+                       YAML_PLAIN_SCALAR_STYLE) ||
+           emit_end(em, 1);
+}
+
 static int emit_value(yaml_emitter_t *em, const key_spec *k, const umb_scene *s)
 {
+    const umb_curve *cv = curve_of(s, (int)(k - schema));
+    if (cv)
+        return emit_curve(em, cv);
     char buf[64];
     const char *text = buf;
     yaml_scalar_style_t style = YAML_PLAIN_SCALAR_STYLE;
@@ -1389,7 +1685,10 @@ void umb_scene_print_keys(FILE *out)
         print_cell(out, type_name(k, t, sizeof t), 0);
         print_cell(out, k->def, 1);
         print_cell(out, allowed_text(k, a, sizeof a), 0);
-        print_cell(out, k->meaning, 0);
+        /* the meaning cell says whether the key takes keyframes (docs/scene.md) */
+        char m[1024];
+        snprintf(m, sizeof m, "%s%s", k->meaning, animatable(k) ? " *(keyframes)*" : "");
+        print_cell(out, m, 0);
         fputc('\n', out);
     }
 }

@@ -34,6 +34,9 @@ typedef struct {
         double fov;                /* degrees, horizontal, pinhole only; (0, 180) */
         double screen;             /* M, horizontal extent of the image plane, distant only */
         double inclination;        /* degrees from +z, [0, 180] */
+        double azimuth;            /* degrees, the camera's Boyer-Lindquist phi about +z */
+        double yaw, pitch;         /* degrees, view turned right / up in the camera's frame
+                                      (pinhole only; 0, 0 looks at the hole) */
         double roll;               /* degrees, rotation of the camera about its view axis */
     } camera;
     struct {
@@ -84,7 +87,11 @@ typedef struct {
             double min, max;       /* nm, edges of the binned range */
         } spectral;
     } output;
+    struct umb_scene_anim *anim;   /* owned: the keyframed keys (NULL: nothing is animated) */
 } umb_scene;
+
+/* At most this many keys are animated (every animatable key at once fits). */
+#define UMB_SCENE_MAX_ANIM 64
 
 /* The smallest integrator.tolerance: one dopri5 step's result is rounded to double, its sum of
  * seven stage terms carrying a few units of DBL_EPSILON (2.2e-16) relative, so a per-step error
@@ -108,6 +115,21 @@ int umb_scene_load_string(const char *text, const char *name, const char *const 
                           int nsets, umb_scene *scene, char *err, size_t errlen);
 
 void umb_scene_free(umb_scene *scene);
+
+/*
+ * Animation (docs/scene.md). A float key may be given as {keys: [[t, v], ...], interpolation:
+ * linear|smooth} (curve.h); a loaded scene holds every such key's value at animation.time.
+ * umb_scene_at_time re-evaluates them in place at time (and sets animation.time), without
+ * allocating; the ranges were checked at load for every time, so it cannot fail.
+ */
+void umb_scene_at_time(umb_scene *scene, double time);
+
+/* Number of animated keys; the i-th one's dotted key (schema order) and its current value. */
+int umb_scene_anim_count(const umb_scene *scene);
+const char *umb_scene_anim_key(const umb_scene *scene, int i, double *value);
+
+/* 1 if the dotted key is animated in this scene. */
+int umb_scene_is_animated(const umb_scene *scene, const char *key);
 
 /* The resolved scene as YAML text, every key with its effective value. Caller frees. */
 char *umb_scene_to_yaml(const umb_scene *scene);
