@@ -1292,6 +1292,10 @@ int umb_kx_trace(const umb_kerr_ray *ray, const umb_trace_opts *opts, umb_trace_
     umb_kx_orbit o;
     if (umb_kx_orbit_init(&o, ray, UMB_KX_PHI | (opts->need_time ? UMB_KX_TIME : 0u)) != 0)
         return -1;
+    /* phi is measured from the start (kerr_exact.h); a camera off azimuth 0 (camera.c rotates
+     * n0, dn0 about z) adds its own. On the axis the lambda = 0 departure is already absolute. */
+    const double phi_o = ray->n0[0] != 0.0 || ray->n0[1] != 0.0 ? atan2(ray->n0[1], ray->n0[0])
+                                                                : 0.0;
     umb_trace_result_reset(res, ray->u0);
     umb_kerr_detail dd;
     if (!det)
@@ -1317,6 +1321,8 @@ int umb_kx_trace(const umb_kerr_ray *ray, const umb_trace_opts *opts, umb_trace_
             continue;
         double phi, t;
         crossing_phi_t(&o, k, &c, &phi, opts->need_time ? &t : NULL);
+        if (phi_o != 0.0)
+            phi += phi_o;
         res->hit = UMB_HIT_DISK;
         res->order = k;
         res->r_hit = r;
@@ -1344,6 +1350,8 @@ int umb_kx_trace(const umb_kerr_ray *ray, const umb_trace_opts *opts, umb_trace_
     if (o.escapes) {
         double th, ph;
         umb_kx_escape_direction(&o, &th, &ph);
+        if (phi_o != 0.0)
+            ph += phi_o;
         res->hit = UMB_HIT_SKY;
         res->dir[0] = sin(th) * cos(ph);
         res->dir[1] = sin(th) * sin(ph);

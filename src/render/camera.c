@@ -26,18 +26,39 @@ void umb_camera_init(umb_camera *cam, const umb_scene *sc)
     cam->spin = sc->spacetime.spin;
     umb_spacetime_init(&cam->st, cam->spin);
     const double st = sin(th), ct = cos(th);
-    /* Spherical frame at azimuth 0; at the poles it is the limit phi -> 0, so it stays defined. */
-    cam->er[0] = st, cam->er[1] = 0.0, cam->er[2] = ct;
-    cam->eth[0] = ct, cam->eth[1] = 0.0, cam->eth[2] = -st;
-    cam->eph[0] = 0.0, cam->eph[1] = 1.0, cam->eph[2] = 0.0;
+    /* Spherical frame at the camera's azimuth; at the poles it is the limit theta -> 0 (or pi)
+     * along that azimuth, so it stays defined. "+ 0.0" keeps every zero positive, so azimuth 0
+     * gives exactly the frame (st, 0, ct), (ct, 0, -st), (0, 1, 0) of a camera in the x-z plane. */
+    const double phi = sc->camera.azimuth * UMB_PI / 180.0;
+    cam->phi_o = phi;
+    cam->cphi = cos(phi), cam->sphi = sin(phi);
+    const double cp = cam->cphi, sp = cam->sphi;
+    cam->er[0] = st * cp + 0.0, cam->er[1] = st * sp + 0.0, cam->er[2] = ct;
+    cam->eth[0] = ct * cp + 0.0, cam->eth[1] = ct * sp + 0.0, cam->eth[2] = -st;
+    cam->eph[0] = 0.0 - sp, cam->eph[1] = cp + 0.0, cam->eph[2] = 0.0;
+    /* View frame before roll: toward the hole (-e_r), screen-right e_phi, screen-up -e_theta,
+     * then turned by yaw about screen-up (positive: toward screen-right) and by pitch about the
+     * turned screen-right (positive: up), as an aircraft's heading and pitch. */
+    double f0[3], r0[3], u0[3];
+    for (int i = 0; i < 3; i++)
+        f0[i] = -cam->er[i], r0[i] = cam->eph[i], u0[i] = -cam->eth[i];
+    const double yaw = sc->camera.yaw * UMB_PI / 180.0, pitch = sc->camera.pitch * UMB_PI / 180.0;
+    if (yaw != 0.0 || pitch != 0.0) { /* skipped at 0: the default frame stays bit-exact */
+        const double cy = cos(yaw), sy = sin(yaw), cq = cos(pitch), sq = sin(pitch);
+        for (int i = 0; i < 3; i++) {
+            const double f1 = cy * f0[i] + sy * r0[i], r1 = cy * r0[i] - sy * f0[i];
+            f0[i] = cq * f1 + sq * u0[i];
+            u0[i] = cq * u0[i] - sq * f1;
+            r0[i] = r1;
+        }
+    }
     const double roll = sc->camera.roll * UMB_PI / 180.0;
     const double cr = cos(roll), sr = sin(roll);
     for (int i = 0; i < 3; i++) {
-        const double up0 = -cam->eth[i];
-        cam->fwd[i] = -cam->er[i];
+        cam->fwd[i] = f0[i];
         /* Positive roll turns the camera counter-clockwise about its view axis. */
-        cam->right[i] = cr * cam->eph[i] + sr * up0;
-        cam->up[i] = -sr * cam->eph[i] + cr * up0;
+        cam->right[i] = cr * r0[i] + sr * u0[i];
+        cam->up[i] = -sr * r0[i] + cr * u0[i];
     }
     cam->width = sc->image.width;
     cam->height = sc->image.height;
@@ -83,6 +104,15 @@ static void generate_kerr(const umb_camera *cam, double sx, double sy, umb_camer
         umb_kerr_ray_zamo(cam->spin, cam->r, cam->theta_o, local, &out->geo.kerr);
     }
     umb_kerr_ray_screen(&out->geo.kerr, &out->alpha, &out->beta);
+    /* kerr.h starts every ray at azimuth 0; Kerr is axisymmetric, so the camera's ray is that
+     * ray turned about z by the camera's azimuth (after alpha, beta: they are frame-relative). */
+    if (cam->phi_o != 0.0) {
+        umb_kerr_ray *k = &out->geo.kerr;
+        const double c = cam->cphi, s = cam->sphi;
+        const double x = k->n0[0], y = k->n0[1], dx = k->dn0[0], dy = k->dn0[1];
+        k->n0[0] = c * x - s * y, k->n0[1] = s * x + c * y;
+        k->dn0[0] = c * dx - s * dy, k->dn0[1] = s * dx + c * dy;
+    }
     out->geo.e_obs = 1.0;
     out->geo.nu_inf = out->geo.kerr.nu_obs;
     out->geo.lambda = out->geo.kerr.lambda;

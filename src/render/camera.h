@@ -1,9 +1,14 @@
 /*
  * camera.h - from a pixel to a backward ray's initial data.
  *
- * The camera sits at polar angle theta_o = camera.inclination from +z, azimuth 0, with the local
- * orthonormal frame e_r (outward), e_theta (toward larger theta, i.e. screen-down), e_phi
- * (screen-right). With roll 0 the view axis is -e_r, screen-right is e_phi and screen-up -e_theta.
+ * The camera sits at polar angle theta_o = camera.inclination from +z and Boyer-Lindquist azimuth
+ * phi_o = camera.azimuth, with the local orthonormal frame e_r (outward), e_theta (toward larger
+ * theta, i.e. screen-down), e_phi (screen-right). With yaw, pitch and roll 0 the view axis is
+ * -e_r, screen-right is e_phi and screen-up -e_theta; yaw then pitch turn the view axis in that
+ * frame (pinhole only), roll turns the screen about it. A pixel's direction is built in the
+ * turned frame and only then becomes the ray's constants, so both tracers see an ordinary
+ * camera ray: Schwarzschild's orbit plane is any plane through the hole, and a Kerr ray (kerr.h,
+ * made at azimuth 0) is turned about z by phi_o.
  *   pinhole: a static observer at r = camera.distance; a pixel's direction n in its local frame
  *            has angle psi from the inward radial and b = r sin(psi)/sqrt(1 - 2/r).
  *   distant: an image plane at infinity; the pixel's screen point (alpha, beta) is the ray's
@@ -13,7 +18,8 @@
  * way it is one umb_geo_ray of the camera's spacetime (spacetime.h).
  * Bardeen's alpha, beta (impact.X, impact.Y) are the offset's components on e_phi and -e_theta:
  * alpha = -lambda/sin(theta_o), beta = +-sqrt(Theta(theta_o)) (Bardeen 1973), defined at the
- * pole too through the frame's limit at azimuth 0.
+ * pole too through the frame's limit along phi_o. They are the ray's constants seen from the
+ * camera's position, so yaw, pitch and roll do not change their axes (docs/camera.md).
  */
 #ifndef UMBRA_CAMERA_H
 #define UMBRA_CAMERA_H
@@ -25,6 +31,7 @@ typedef struct {
     int distant;
     umb_spacetime st;         /* the metric; Kerr: the pinhole is the ZAMO */
     double spin, theta_o;     /* a/M; camera polar angle, radians */
+    double phi_o, cphi, sphi; /* camera azimuth, radians, and its cosine and sine */
     double r;                 /* pinhole radius, M (INFINITY for distant) */
     double er[3], eth[3], eph[3];
     double fwd[3], right[3], up[3]; /* view frame with roll applied */
@@ -45,7 +52,8 @@ void umb_camera_init(umb_camera *cam, const umb_scene *sc);
  * (width, height) the bottom-right. */
 void umb_camera_generate(const umb_camera *cam, double px, double py, umb_camera_ray *out);
 
-/* Lat-long plate coordinates of an asymptotic direction d, centred on the view:
+/* Lat-long plate coordinates of an asymptotic direction d, centred on the direction of the hole
+ * (-e_r; not turned by yaw, pitch or roll, so a plate stays put on the sky as the view pans):
  * u = 0.5 + atan2(d.e_phi, -d.e_r)/(2 pi), v = 0.5 + asin(-d.e_theta)/pi. */
 void umb_camera_stmap(const umb_camera *cam, const double d[3], double *u, double *v);
 
