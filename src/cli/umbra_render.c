@@ -30,12 +30,15 @@ static void usage(FILE *out)
 {
     fprintf(out,
             "usage: " PROG " SCENE.yaml [-o OUT.exr] [--set key=value ...] [--stats FILE.json]\n"
-            "                    [--threads N] [--frames A-B] [--quiet]\n"
+            "                    [--threads N] [--frames LIST] [--quiet]\n"
             "       " PROG " --keys      print every scene key (Markdown table)\n"
             "       " PROG " --channels  print every output channel (Markdown table)\n"
             "       " PROG " --version\n"
             "Renders a Schwarzschild or Kerr black hole to a linear ACEScg OpenEXR with physics "
-            "AOVs.\n");
+            "AOVs.\n"
+            "--frames LIST renders a sequence, frame f at scene time f / animation.fps: LIST is "
+            "N, N-M, N-MxSTEP\n"
+            "or a comma list of them (1-100, 1-100x2, 1,5,9, 1-10,20,30-40x5).\n");
 }
 
 typedef struct {
@@ -191,8 +194,50 @@ static void spectral_name(double lambda_nm, char *out, size_t n)
     snprintf(out, n, "S0.%snm", num);
 }
 
+/* Where a frame sits in its sequence (NULL for a single render). */
+typedef struct {
+    long frame;
+    double time;               /* scene time, s */
+} frame_info;
+
+/* fps as a fraction n/d (OpenEXR's framesPerSecond is a rational): the first continued-fraction
+ * convergent within 1e-12 relative, so 24 -> 24/1, 23.976 -> 2997/125, 30000/1001. -> itself. */
+static void fps_rational(double fps, int *num, double *den)
+{
+    double x = fps, h0 = 1, h1 = 0, k0 = 0, k1 = 1; /* convergents h/k */
+    for (int i = 0; i < 64; i++) {
+        const double a = floor(x);
+        const double h = a * h0 + h1, k = a * k0 + k1;
+        if (h > 2147483647.0 || k > 4294967295.0)
+            break;
+        h1 = h0, h0 = h, k1 = k0, k0 = k;
+        if (fabs(h / k - fps) <= 1e-12 * fps || x == a)
+            break;
+        x = 1.0 / (x - a);
+    }
+    *num = (int)h0;
+    *den = k0;
+}
+
+/* SMPTE 12M time code of frame f, packed as OpenEXR's TimeCode (ImfTimeCode.h: BCD frame bits
+ * 0-5, seconds 8-14, minutes 16-22, hours 24-29, flags 0). Only where it fits: a whole frame
+ * rate of 1 to 30 (no drop-frame counting) and under 24 hours. Returns 0, or -1 where not. */
+static int timecode(long f, double fps, int *bits)
+{
+    if (fps != floor(fps) || fps < 1 || fps > 30 || f < 0)
+        return -1;
+    const long r = (long)fps;
+    const long ff = f % r, ss = f / r % 60, mm = f / (r * 60) % 60, hh = f / (r * 3600);
+    if (hh > 23)
+        return -1;
+#define BCD(v) ((unsigned)((v) / 10 * 16 + (v) % 10))
+    *bits = (int)(BCD(ff) | BCD(ss) << 8 | BCD(mm) << 16 | BCD(hh) << 24);
+#undef BCD
+    return 0;
+}
+
 static int write_exr(umb_outfile *out, const umb_scene *sc, const umb_image *img,
-                     const char *yaml, char *err, size_t errlen)
+                     const char *yaml, const frame_info *fi, char *err, size_t errlen)
 {
     umb_exr_channel ch[4 + UMB_CH_COUNT];
     int n = 0;
@@ -210,7 +255,7 @@ static int write_exr(umb_outfile *out, const umb_scene *sc, const umb_image *img
     char software[128];
     snprintf(software, sizeof software, PROG " %s", UMBRA_VERSION);
 
-    umb_exr_attr at[12 + UMB_CH_COUNT];
+    umb_exr_attr at[16 + UMB_CH_COUNT + UMB_SCENE_MAX_ANIM];
     char errtext[2048];
     char chdoc[UMB_CH_COUNT][64];
     char chdef[UMB_CH_COUNT][320];
@@ -235,6 +280,26 @@ static int write_exr(umb_outfile *out, const umb_scene *sc, const umb_image *img
     at[na++] = (umb_exr_attr){"umbra:exposure", UMB_EXR_ATTR_DOUBLE, NULL, img->exposure, 0};
     at[na++] = (umb_exr_attr){"umbra:renderSeconds", UMB_EXR_ATTR_DOUBLE, NULL, img->seconds, 0};
     at[na++] = (umb_exr_attr){"umbra:conservedDrift", UMB_EXR_ATTR_DOUBLE, NULL, img->drift_max, 0};
+    /* A sequence's frame: its number, scene time and rate, and each keyframed key's value. */
+    const int nanim = umb_scene_anim_count(sc);
+    char animname[UMB_SCENE_MAX_ANIM][64];
+    if (fi || nanim)
+        at[na++] = (umb_exr_attr){"umbra:time", UMB_EXR_ATTR_DOUBLE, NULL, sc->animation.time, 0};
+    if (fi) {
+        int num, tc;
+        double den;
+        fps_rational(sc->animation.fps, &num, &den);
+        at[na++] = (umb_exr_attr){"umbra:frame", UMB_EXR_ATTR_INT, NULL, 0, (int)fi->frame};
+        at[na++] = (umb_exr_attr){"framesPerSecond", UMB_EXR_ATTR_RATIONAL, NULL, den, num};
+        if (timecode(fi->frame, sc->animation.fps, &tc) == 0)
+            at[na++] = (umb_exr_attr){"timeCode", UMB_EXR_ATTR_TIMECODE, NULL, 0, tc};
+    }
+    for (int k = 0; k < nanim; k++) {
+        double v;
+        const char *key = umb_scene_anim_key(sc, k, &v);
+        snprintf(animname[k], sizeof animname[k], "umbra:anim:%s", key);
+        at[na++] = (umb_exr_attr){animname[k], UMB_EXR_ATTR_DOUBLE, NULL, v, 0};
+    }
     if (img->error.pixels > 0) {
         format_error(img, errtext, sizeof errtext);
         at[na++] = (umb_exr_attr){"umbra:errorEstimate", UMB_EXR_ATTR_STRING, errtext, 0, 0};
@@ -289,7 +354,8 @@ static int write_exr(umb_outfile *out, const umb_scene *sc, const umb_image *img
 
 /* OUT.####.exr: the last run of '#' becomes the zero-padded frame number; a path without one
  * gets ".####" before its extension (out.exr -> out.0001.exr). */
-static void frame_path(const char *pattern, long frame, char *out, size_t n)
+/* digits: the padding of a path without '#' (the EXR's own run of '#', or 4). */
+static void frame_path(const char *pattern, long frame, int digits, char *out, size_t n)
 {
     const char *hash = strrchr(pattern, '#');
     if (hash) {
@@ -303,13 +369,125 @@ static void frame_path(const char *pattern, long frame, char *out, size_t n)
     const char *dot = strrchr(pattern, '.'), *slash = strrchr(pattern, '/');
     if (!dot || (slash && dot < slash))
         dot = pattern + strlen(pattern);
-    snprintf(out, n, "%.*s.%04ld%s", (int)(dot - pattern), pattern, frame, dot);
+    snprintf(out, n, "%.*s.%0*ld%s", (int)(dot - pattern), pattern, digits, frame, dot);
+}
+
+/* The padding the EXR pattern gives its frame numbers: its last run of '#', else 4. The stats
+ * file follows it (out.##.exr with s.json: s.05.json). */
+static int frame_digits(const char *pattern)
+{
+    const char *hash = strrchr(pattern, '#');
+    if (!hash)
+        return 4;
+    const char *start = hash;
+    while (start > pattern && start[-1] == '#')
+        start--;
+    return (int)(hash - start + 1);
+}
+
+/* ---- --frames: N, N-M, N-MxS, comma-separated, as compositors write frame ranges ---- */
+
+#define FRAME_MAX 99999999L   /* eight digits */
+#define FRAMES_MAX 1000000L   /* frames in one run: a year of 24 fps at 30 s a frame */
+#define FRAMES_SYNTAX "N, N-M or N-MxSTEP, or a comma list of them, e.g. 1-100x2,120,130; " \
+                      "whole numbers 0 <= N <= M <= 99999999, STEP >= 1, each frame once"
+
+typedef struct {
+    long *f;
+    long n;
+} frame_list;
+
+/* A whole number 0 to FRAME_MAX at *p (digits only), advancing *p; -1 if there is none. */
+static long frame_number(const char **p)
+{
+    const char *s = *p;
+    long v = 0;
+    if (*s < '0' || *s > '9')
+        return -1;
+    for (; *s >= '0' && *s <= '9'; s++)
+        if ((v = v * 10 + (*s - '0')) > FRAME_MAX)
+            return -1;
+    *p = s;
+    return v;
+}
+
+static int cmp_long(const void *a, const void *b)
+{
+    const long x = *(const long *)a, y = *(const long *)b;
+    return (x > y) - (x < y);
+}
+
+/* Parses LIST into frames in the order given. Returns 0, or -1 with the message in err. */
+static int parse_frames(const char *v, frame_list *out, char *err, size_t errlen)
+{
+    out->f = NULL;
+    out->n = 0;
+    long cap = 0;
+    const char *p = v;
+    for (;;) {
+        long a = frame_number(&p), b = a, step = 1;
+        if (a >= 0 && *p == '-') {
+            p++;
+            b = frame_number(&p);
+            if (b >= 0 && *p == 'x') {
+                p++;
+                step = frame_number(&p);
+            }
+        }
+        if (a < 0 || b < a || step < 1 || (*p && *p != ',')) {
+            snprintf(err, errlen, "--frames: '%s' is not allowed (%s)", v, FRAMES_SYNTAX);
+            goto fail;
+        }
+        const long count = (b - a) / step + 1;
+        if (count > FRAMES_MAX - out->n) {
+            snprintf(err, errlen, "--frames: '%s' gives more than %ld frames (allowed: %s)", v,
+                     FRAMES_MAX, FRAMES_SYNTAX);
+            goto fail;
+        }
+        if (out->n + count > cap) {
+            long nc = cap ? cap : 64;
+            while (nc < out->n + count)
+                nc *= 2;
+            long *nf = realloc(out->f, (size_t)nc * sizeof *nf);
+            if (!nf) {
+                snprintf(err, errlen, "--frames: out of memory");
+                goto fail;
+            }
+            out->f = nf, cap = nc;
+        }
+        for (long f = a; f <= b; f += step)
+            out->f[out->n++] = f;
+        if (!*p)
+            break;
+        p++;
+    }
+    long *sorted = malloc((size_t)out->n * sizeof *sorted);
+    if (!sorted) {
+        snprintf(err, errlen, "--frames: out of memory");
+        goto fail;
+    }
+    memcpy(sorted, out->f, (size_t)out->n * sizeof *sorted);
+    qsort(sorted, (size_t)out->n, sizeof *sorted, cmp_long);
+    for (long i = 1; i < out->n; i++)
+        if (sorted[i] == sorted[i - 1]) {
+            snprintf(err, errlen, "--frames: '%s' lists frame %ld more than once (allowed: %s)",
+                     v, sorted[i], FRAMES_SYNTAX);
+            free(sorted);
+            goto fail;
+        }
+    free(sorted);
+    return 0;
+fail:
+    free(out->f);
+    out->f = NULL;
+    out->n = 0;
+    return -1;
 }
 
 /* The EXR and the stats file, each written to its temporary, then both renamed into place:
  * a run publishes all its outputs or none. */
 static int publish(const umb_scene *sc, const umb_image *img, const char *yaml,
-                   const char *stats_path, char *err, size_t errlen)
+                   const char *stats_path, const frame_info *fi, char *err, size_t errlen)
 {
     umb_outfile exr, stats;
     umb_outfile *both[2] = {&exr, &stats};
@@ -320,7 +498,7 @@ static int publish(const umb_scene *sc, const umb_image *img, const char *yaml,
         umb_outfile_discard(&exr);
         return -1;
     }
-    if (write_exr(&exr, sc, img, yaml, err, errlen) != 0 ||
+    if (write_exr(&exr, sc, img, yaml, fi, err, errlen) != 0 ||
         umb_outfile_finish(&exr, err, errlen) != 0 ||
         (stats_path && (write_stats(&stats, sc, img, err, errlen) != 0 ||
                         umb_outfile_finish(&stats, err, errlen) != 0)) ||
@@ -333,7 +511,8 @@ static int publish(const umb_scene *sc, const umb_image *img, const char *yaml,
 }
 
 /* Renders the scene once to sc->output.path (and the stats file), with the summary lines. */
-static int render_one(const umb_scene *sc, const char *stats_path, int threads, int quiet)
+static int render_one(const umb_scene *sc, const char *stats_path, const frame_info *fi,
+                      int threads, int quiet)
 {
     char err[2048];
     char *yaml = umb_scene_to_yaml(sc);
@@ -346,7 +525,7 @@ static int render_one(const umb_scene *sc, const char *stats_path, int threads, 
     }
     if (ps.shown)
         fprintf(stderr, "\r\033[K");
-    int rc = publish(sc, &img, yaml ? yaml : "", stats_path, err, sizeof err);
+    int rc = publish(sc, &img, yaml ? yaml : "", stats_path, fi, err, sizeof err);
     if (rc != 0) {
         fprintf(stderr, PROG ": %s\n", err);
     } else if (!quiet) {
@@ -379,14 +558,11 @@ static int render_one(const umb_scene *sc, const char *stats_path, int threads, 
 /* Before any rendering: every output (each frame's EXR and stats file) may be published, none
  * is another or one of the inputs (the scene file, the sky map). */
 static int check_outputs(const umb_scene *sc, const char *scene_path, const char *stats_path,
-                         long first, long last, char *err, size_t errlen)
+                         const frame_list *frames, char *err, size_t errlen)
 {
-    const long nframes = first < 0 ? 1 : last - first + 1;
+    const long nframes = frames ? frames->n : 1;
     const int per = stats_path ? 2 : 1;
-    if (nframes > (long)(INT_MAX / 2)) {
-        snprintf(err, errlen, "--frames: too many frames (at most %d)", INT_MAX / 2);
-        return -1;
-    }
+    const int digits = frame_digits(sc->output.path);
     const int n = (int)nframes * per;
     char **outs = calloc((size_t)n, sizeof *outs);
     int rc = outs ? 0 : -1;
@@ -396,10 +572,10 @@ static int check_outputs(const umb_scene *sc, const char *scene_path, const char
         char path[4096];
         for (int j = 0; j < per && rc == 0; j++) {
             const char *pattern = j ? stats_path : sc->output.path;
-            if (first < 0)
+            if (!frames)
                 snprintf(path, sizeof path, "%s", pattern);
             else
-                frame_path(pattern, first + k, path, sizeof path);
+                frame_path(pattern, frames->f[k], digits, path, sizeof path);
             if (!(outs[k * per + j] = strdup(path))) {
                 snprintf(err, errlen, "out of memory for %ld output paths", nframes);
                 rc = -1;
@@ -418,12 +594,32 @@ static int check_outputs(const umb_scene *sc, const char *scene_path, const char
     return rc;
 }
 
+/* One frame of a sequence: the scene at the frame's time (every keyframed key evaluated there),
+ * written to the frame's numbered EXR and stats file. The one place a frame is rendered. */
+static int render_frame(umb_scene *sc, const char *pattern, const char *stats_pattern, long f,
+                        int threads, int quiet)
+{
+    char path[4096], spath[4096];
+    const int digits = frame_digits(pattern);
+    frame_path(pattern, f, digits, path, sizeof path);
+    if (stats_pattern)
+        frame_path(stats_pattern, f, digits, spath, sizeof spath);
+    const frame_info fi = {f, (double)f / sc->animation.fps};
+    umb_scene_at_time(sc, fi.time);
+    char *keep = sc->output.path;
+    sc->output.path = path;
+    const int rc = render_one(sc, stats_pattern ? spath : NULL, &fi, threads, quiet);
+    sc->output.path = keep;
+    return rc;
+}
+
 int main(int argc, char **argv)
 {
     umb_signals_install();
     const char *scene_path = NULL, *out_path = NULL, *stats_path = NULL;
     int threads = 0, quiet = 0;
-    long frame_first = -1, frame_last = -1;
+    frame_list frames = {NULL, 0};
+    int sequence = 0;
     /* at most one --set per argument: sized by argc, on the stack, so no exit path leaks it */
     const char *sets[argc > 0 ? argc : 1];
     int nsets = 0;
@@ -467,18 +663,12 @@ int main(int argc, char **argv)
             threads = (int)t;
         } else if (!strcmp(a, "--frames")) {
             if (!more) goto missing;
-            char *end;
-            const char *v = argv[++i];
-            frame_first = strtol(v, &end, 10);
-            frame_last = frame_first;
-            if (*end == '-')
-                frame_last = strtol(end + 1, &end, 10);
-            if (*end || end == v || frame_first < 0 || frame_last < frame_first ||
-                frame_last > 99999999) {
-                fprintf(stderr, PROG ": --frames: '%s' is not allowed (A-B or A, whole numbers "
-                                "0 <= A <= B)\n", v);
+            free(frames.f);
+            if (parse_frames(argv[++i], &frames, err, sizeof err) != 0) {
+                fprintf(stderr, PROG ": %s\n", err);
                 return 2;
             }
+            sequence = 1;
         } else if (!strcmp(a, "-q") || !strcmp(a, "--quiet")) {
             quiet = 1;
         } else if (a[0] == '-' && a[1]) {
@@ -493,47 +683,44 @@ int main(int argc, char **argv)
         continue;
     missing:
         fprintf(stderr, PROG ": option '%s' needs a value\n", a);
+        free(frames.f);
         return 2;
     }
     if (!scene_path) {
         usage(stderr);
+        free(frames.f);
         return 2;
     }
 
     umb_scene sc;
     if (umb_scene_load(scene_path, sets, nsets, &sc, err, sizeof err) != 0) {
         fprintf(stderr, PROG ": %s\n", err);
+        free(frames.f);
         return 1;
     }
     if (out_path) {
         free(sc.output.path);
         sc.output.path = strdup(out_path);
     }
-    if (!sc.output.path || check_outputs(&sc, scene_path, stats_path, frame_first, frame_last,
-                                         err, sizeof err) != 0) {
+    if (!sc.output.path || check_outputs(&sc, scene_path, stats_path,
+                                         sequence ? &frames : NULL, err, sizeof err) != 0) {
         fprintf(stderr, PROG ": %s\n", sc.output.path ? err : "out of memory");
         umb_scene_free(&sc);
+        free(frames.f);
         return 1;
     }
 
     int rc = 0;
-    if (frame_first < 0) {
-        rc = render_one(&sc, stats_path, threads, quiet);
+    if (!sequence) {
+        rc = render_one(&sc, stats_path, NULL, threads, quiet);
     } else {
         /* A sequence: frame f is scene time f / fps; frames are independent, so they can be
-         * spread over processes or machines by giving each its own --frames range. */
-        char *pattern = sc.output.path;
-        for (long f = frame_first; f <= frame_last && rc == 0; f++) {
-            char path[4096], spath[4096];
-            frame_path(pattern, f, path, sizeof path);
-            if (stats_path)
-                frame_path(stats_path, f, spath, sizeof spath);
-            sc.output.path = path;
-            sc.animation.time = (double)f / sc.animation.fps;
-            rc = render_one(&sc, stats_path ? spath : NULL, threads, quiet);
-        }
-        sc.output.path = pattern;
+         * spread over processes or machines by giving each its own --frames list. */
+        const char *pattern = sc.output.path;
+        for (long k = 0; k < frames.n && rc == 0; k++)
+            rc = render_frame(&sc, pattern, stats_path, frames.f[k], threads, quiet);
     }
+    free(frames.f);
     umb_scene_free(&sc);
     return rc ? 1 : 0;
 }
