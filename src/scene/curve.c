@@ -83,9 +83,12 @@ double umb_curve_eval(const umb_curve *c, double x)
         return c->v[c->n - 1];
     const size_t i = segment(c, x);
     const double s = (x - c->t[i]) / (c->t[i + 1] - c->t[i]);
-    if (c->interp == UMB_CURVE_LINEAR)
-        return c->v[i] + s * (c->v[i + 1] - c->v[i]);
-    return hermite(c, i, s);
+    const double y = c->interp == UMB_CURVE_LINEAR ? c->v[i] + s * (c->v[i + 1] - c->v[i])
+                                                   : hermite(c, i, s);
+    /* Both interpolants stay between the segment's keys (curve.h); this only takes away the
+     * last bit of rounding (180 + 3e-14 from keys at 180), so a key on a range edge holds. */
+    const double lo = fmin(c->v[i], c->v[i + 1]), hi = fmax(c->v[i], c->v[i + 1]);
+    return y < lo ? lo : (y > hi ? hi : y);
 }
 
 static void consider(umb_curve_extent *e, double v, double t, size_t k)
