@@ -24,6 +24,11 @@ endforeach()
 # A small reader used by the end-to-end scripts: prints channels, attributes and pixel values.
 add_executable(umbra-exrcheck exrcheck.c)
 target_link_libraries(umbra-exrcheck PRIVATE umbra_io m)
+# framesPerSecond and timeCode, which that reader reports by type name only (e2e_animation.sh).
+add_executable(umbra-exrstdattr exrstdattr.c)
+target_link_libraries(umbra-exrstdattr PRIVATE umbra_io)
+set_property(TEST e2e_animation APPEND PROPERTY ENVIRONMENT
+  "UMBRA_EXRSTDATTR=$<TARGET_FILE:umbra-exrstdattr>")
 set_tests_properties(test_kerr test_kerr_render PROPERTIES LABELS "kerr;extreme")
 
 # Crafted EXR files (tests/hostile_exr.h): the reader's unit test writes them itself, the
