@@ -201,7 +201,7 @@ typedef struct {
 } frame_info;
 
 /* fps as a fraction n/d (OpenEXR's framesPerSecond is a rational): the first continued-fraction
- * convergent within 1e-12 relative, so 24 -> 24/1, 23.976 -> 2997/125, 30000/1001. -> itself. */
+ * convergent within 1e-12 relative: 24 -> 24/1, 23.976 -> 2997/125, 30000/1001. -> 30000/1001. */
 static void fps_rational(double fps, int *num, double *den)
 {
     double x = fps, h0 = 1, h1 = 0, k0 = 0, k1 = 1; /* convergents h/k */

@@ -1,5 +1,6 @@
 /*
- * scene.h - a validated, immutable description of what to render.
+ * scene.h - a validated description of what to render (its keyframed keys move with
+ * umb_scene_at_time; nothing else changes after load).
  *
  * umb_scene_load() reads a YAML scene file with libyaml, applies `--set key=value` overrides,
  * fills defaults and checks every value against its allowed range. On any problem it returns
