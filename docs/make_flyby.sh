@@ -9,7 +9,8 @@
 # --exposure -1, as docs/images/seed.gif), then assembled by ffmpeg at 12 frames per second with
 # one palette for the whole clip, looping (oiiotool's GIF writer when ffmpeg is absent). The
 # renderer does not use ffmpeg; only this script does. The EXRs and PNGs go to a temporary
-# directory removed on exit. About 3 minutes on a 2-core AMD EPYC VM.
+# directory removed on exit. Measured on the 2-core AMD EPYC VM: 66 s of CPU, 3.5 min of wall
+# time while the machine was shared; the GIF is 1.0 MB.
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
