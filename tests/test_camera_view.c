@@ -209,8 +209,39 @@ static void test_azimuth_picture(double spin, int turbulence)
     umb_scene_free(&s1);
 }
 
+/* Azimuth 0 and yaw = pitch = 0 keep the frame every earlier render used, bit for bit (zeros
+ * positive: a -0 would flip atan2 on the seam), so existing scenes render as before. */
+static void test_default_frame_exact(void)
+{
+    const double incl[] = {0.0, 37.0, 90.0, 151.0, 180.0};
+    for (int k = 0; k < 5; k++) {
+        char text[256];
+        snprintf(text, sizeof text, "camera: {inclination: %g, roll: 15}\n", incl[k]);
+        umb_scene s;
+        if (scene(text, &s))
+            continue;
+        umb_camera c;
+        umb_camera_init(&c, &s);
+        const double th = incl[k] * UMB_PI / 180.0, st = sin(th), ct = cos(th);
+        const double er[3] = {st, 0.0, ct}, eth[3] = {ct, 0.0, -st}, eph[3] = {0.0, 1.0, 0.0};
+        const double roll = 15.0 * UMB_PI / 180.0, cr = cos(roll), sr = sin(roll);
+        for (int i = 0; i < 3; i++) {
+            CHECK(memcmp(&c.er[i], &er[i], sizeof(double)) == 0);
+            CHECK(memcmp(&c.eth[i], &eth[i], sizeof(double)) == 0);
+            CHECK(memcmp(&c.eph[i], &eph[i], sizeof(double)) == 0);
+            const double fwd = -er[i], right = cr * eph[i] + sr * -eth[i];
+            const double up = -sr * eph[i] + cr * -eth[i];
+            CHECK(memcmp(&c.fwd[i], &fwd, sizeof(double)) == 0);
+            CHECK(memcmp(&c.right[i], &right, sizeof(double)) == 0);
+            CHECK(memcmp(&c.up[i], &up, sizeof(double)) == 0);
+        }
+        umb_scene_free(&s);
+    }
+}
+
 int main(void)
 {
+    test_default_frame_exact();
     test_yaw_pitch(0.0);
     test_yaw_pitch(0.9);
     test_azimuth_rays(0.0, 0);
