@@ -3,7 +3,8 @@
  * value -> known colour), false-colour ranges and no-value pixels, the chromaticities -> colour
  * space rule, output formats, and the OCIO bridge against the reference values of the ACES
  * 1.0 SDR/HDR output transforms (docs/tonemap.md; OpenColorIO 2.1.2); the memory estimate and
- * the encoder's report of an allocation failure; a default style for every channel of the table.
+ * the encoder's report of an allocation failure; a default style for every channel of the table;
+ * the displays' PNG colour chunks (CRC against the PNG specification's check value).
  */
 #include <math.h>
 #include <stdint.h>
@@ -18,6 +19,7 @@
 #include "check.h"
 #include "tonemap/bridge.h"
 #include "tonemap/budget.h"
+#include "tonemap/display_tag.h"
 #include "tonemap/channel_style.h"
 #include "tonemap/colormap.h"
 #include "tonemap/false_colour.h"
@@ -380,8 +382,40 @@ static void test_memory(void)
           WEXITSTATUS(status) == 0);
 }
 
+static unsigned long be32(const unsigned char *p)
+{
+    return (unsigned long)p[0] << 24 | (unsigned long)p[1] << 16 | (unsigned long)p[2] << 8 | p[3];
+}
+
+static void test_display_tags(void)
+{
+    /* CRC-32 check value of "123456789" (ISO 3309); IEND's CRC as every PNG ends with it */
+    CHECK(umb_png_crc((const unsigned char *)"123456789", 9, 0) == 0xcbf43926UL);
+    CHECK(umb_png_crc((const unsigned char *)"IEND", 4, 0) == 0xae426082UL);
+    const umb_display_tag *s = umb_display_tag_find("sRGB - Display");
+    CHECK(s && s->transfer == UMB_TRANSFER_SRGB);
+    CHECK(umb_display_tag_find("Raw") == NULL && umb_display_tag_find(NULL) == NULL);
+    unsigned char b[128];
+    size_t n = umb_display_png_chunks(s, b, sizeof b);
+    CHECK(n == 44 + 16 + 13); /* cHRM (32 bytes), gAMA (4), sRGB (1), 12 each around */
+    CHECK(be32(b) == 32 && !memcmp(b + 4, "cHRM", 4));
+    CHECK(be32(b + 8) == 31270 && be32(b + 12) == 32900 && be32(b + 16) == 64000 &&
+          be32(b + 36) == 6000); /* white first, blue y last (PNG 11.3.3.1) */
+    CHECK(be32(b + 40) == umb_png_crc(b + 4, 36, 0));
+    CHECK(!memcmp(b + 48, "gAMA", 4) && be32(b + 52) == 45455);
+    CHECK(!memcmp(b + 64, "sRGB", 4) && b[68] == 0);
+    const umb_display_tag *p3 = umb_display_tag_find("P3-D65 - Display");
+    n = umb_display_png_chunks(p3, b, sizeof b);
+    CHECK(n == 44 + 16 && be32(b + 16) == 68000 && be32(b + 52) == 38462); /* 1/2.6 */
+    CHECK(umb_display_png_chunks(umb_display_tag_find("Rec.2100-PQ - Display"), b, sizeof b) == 0);
+    CHECK(umb_display_png_chunks(s, b, 50) == 0); /* too small: nothing, not a partial chunk */
+    const umb_display_tag *pq = umb_display_tag_find("Rec.2100-PQ - Display");
+    CHECK(pq && pq->xy[0] == 0.708f && pq->xy[7] == 0.3290f);
+}
+
 int main(void)
 {
+    test_display_tags();
     test_colormaps();
     test_false_colour();
     test_channel_styles();

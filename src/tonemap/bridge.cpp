@@ -5,6 +5,7 @@
  * Every entry point catches every exception, since none may cross into C.
  */
 #include "tonemap/bridge.h"
+#include "tonemap/display_tag.h"
 
 #include <OpenColorIO/OpenColorIO.h>
 #include <OpenImageIO/filesystem.h>
@@ -278,6 +279,26 @@ extern "C" void umb_encoded_free(umb_encoded *e)
     delete e;
 }
 
+namespace {
+
+// OpenImageIO 2.4 writes a PNG colour chunk only for its own names ("sRGB", "GammaCorrectedN"),
+// never cHRM: the chunks of the display go in right after IHDR, where the PNG specification
+// wants them (before PLTE and IDAT).
+void png_insert_colour(std::vector<unsigned char> &png, const umb_display_tag *tag,
+                       const char *path)
+{
+    unsigned char chunks[128];
+    const size_t n = umb_display_png_chunks(tag, chunks, sizeof chunks);
+    const size_t ihdr_end = 8 + 8 + 13 + 4;  // signature, IHDR's length+type, data, CRC
+    if (n == 0)
+        return;
+    if (png.size() < ihdr_end || std::memcmp(png.data() + 12, "IHDR", 4) != 0)
+        throw std::runtime_error(std::string(path) + ": the PNG encoder wrote no IHDR first");
+    png.insert(png.begin() + (std::ptrdiff_t)ihdr_end, chunks, chunks + n);
+}
+
+}  // namespace
+
 extern "C" int umb_oiio_encode(const char *format_path, const float *px, int width, int height,
                                int nch, umb_depth depth, const char *colorspace,
                                const umb_meta *meta, int nmeta, umb_encoded **result, char *err,
@@ -324,6 +345,12 @@ extern "C" int umb_oiio_encode(const char *format_path, const float *px, int wid
         }
         else if (fmt == "tiff" || fmt == "openexr")
             spec.attribute("compression", "zip");
+        const umb_display_tag *tag = umb_display_tag_find(colorspace);
+        // EXR readers take pixels as linear light in the header's primaries: naming the display
+        // primaries at least keeps a reader from assuming ACES or Rec.709; umbra:colorSpace
+        // names the encoding (PQ code values, not light).
+        if (tag && fmt == "openexr")
+            spec.attribute("chromaticities", OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 8), tag->xy);
         if (!out->open(format_path, spec))
             throw std::runtime_error(std::string(format_path) + ": cannot encode: " +
                                      out->geterror());
@@ -336,6 +363,8 @@ extern "C" int umb_oiio_encode(const char *format_path, const float *px, int wid
         out->geterror();  // a warning left on success (TIFF's Exif directory) is not an error
         if (!ok)
             throw std::runtime_error(std::string(format_path) + ": cannot encode: " + why);
+        if (tag && fmt == "png")
+            png_insert_colour(enc->bytes, tag, format_path);
         *result = enc;
         OIIO::geterror();
         return 0;
