@@ -20,6 +20,7 @@
 #include "tonemap/bridge.h"
 #include "tonemap/budget.h"
 #include "tonemap/display_tag.h"
+#include "tonemap/legend.h"
 #include "tonemap/channel_style.h"
 #include "tonemap/colormap.h"
 #include "tonemap/false_colour.h"
@@ -157,6 +158,11 @@ static void test_false_colour(void)
     CHECK(umb_false_colour_plan(cls, cls, 3, umb_channel_style_for("physics.hit"), NULL, NULL,
                                 &info, err, sizeof err) == 0);
     CHECK(info.lo == 0.0 && info.hi == 3.0);
+    CHECK(info.classes && !strcmp(info.classes[0], "sky") && !strcmp(info.classes[2], "horizon") &&
+          info.classes[4] == NULL);
+    umb_false_colour_plan(cls, cls, 3, umb_channel_style_for("physics.order"), NULL, NULL, &info,
+                          err, sizeof err);
+    CHECK(info.classes == NULL && umb_channel_classes("my.channel") == NULL);
     const float k[2] = {5.0f, 5.0f};
     CHECK(umb_false_colour_plan(k, NULL, 2, umb_channel_style_for("my.channel"), NULL, NULL,
                                 &info, err, sizeof err) == 0);
@@ -382,6 +388,33 @@ static void test_memory(void)
           WEXITSTATUS(status) == 0);
 }
 
+/* physics.hit's legend is one swatch per class in the class's colour, not a continuous bar.
+ * (Run last: drawing text loads the font, whose memory would upset test_memory's limit.) */
+static void test_class_legend(void)
+{
+    const float cls[3] = {0, 1, 2};
+    umb_false_colour_info info;
+    char err[512];
+    CHECK(umb_false_colour_plan(cls, cls, 3, umb_channel_style_for("physics.hit"), NULL, NULL,
+                                &info, err, sizeof err) == 0);
+    umb_picture leg;
+    CHECK(umb_picture_alloc(&leg, 206, UMB_LEGEND_HEIGHT, NULL) == 0);
+    if (umb_legend_draw(&leg, 0, 0, 206, &info, NULL, err, sizeof err) == 0) {
+        /* bar 6..200 (194 px): 4 swatches of 47 px, 2 px apart; row 8 is inside the bar */
+        for (int c = 0; c < 4; c++) {
+            float want[3];
+            umb_false_colour_of(&info, (double)c, want);
+            const float *got = leg.px + 3 * (size_t)(8 * 206 + 6 + c * 49 + 23);
+            CHECK(got[0] == want[0] && got[1] == want[1] && got[2] == want[2]);
+        }
+        const float *gap = leg.px + 3 * (size_t)(8 * 206 + 6 + 47);
+        CHECK(gap[0] == UMB_SHEET_BACKGROUND[0]);
+    } else {
+        fprintf(stderr, "tonemap_units: no font, the class legend is not drawn: %s\n", err);
+    }
+    umb_picture_free(&leg);
+}
+
 static unsigned long be32(const unsigned char *p)
 {
     return (unsigned long)p[0] << 24 | (unsigned long)p[1] << 16 | (unsigned long)p[2] << 8 | p[3];
@@ -423,5 +456,6 @@ int main(void)
     test_output_and_picture();
     test_ocio_bridge();
     test_memory();
+    test_class_legend();
     CHECK_DONE();
 }

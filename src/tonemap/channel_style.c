@@ -33,6 +33,13 @@ const umb_channel_style *umb_channel_style_for(const char *channel)
     return i >= 0 ? &styles[i] : &fallback;
 }
 
+const char *const *umb_channel_classes(const char *channel)
+{
+    /* as the channel table's definition of physics.hit names its codes */
+    static const char *const hit[] = {"sky", "disk", "horizon", "unresolved", NULL};
+    return channel && umb_aov_channel_index(channel) == UMB_CH_HIT ? hit : NULL;
+}
+
 const char *const *umb_channel_style_order(int *n)
 {
     static const char *const order[UMB_CH_COUNT] = {

@@ -27,6 +27,10 @@ typedef struct {
 /* The style of a channel; unknown channels get the fallback style (viridis, auto range). */
 const umb_channel_style *umb_channel_style_for(const char *channel);
 
+/* A class channel's names of its codes 0, 1, ... (NULL-ended; physics.hit: sky, disk, horizon,
+ * unresolved), shown by its legend instead of a continuous bar; NULL for any other channel. */
+const char *const *umb_channel_classes(const char *channel);
+
 /* umbra's data channels in the table's order (for the contact sheet); n is set to the count. */
 const char *const *umb_channel_style_order(int *n);
 

@@ -38,6 +38,7 @@ int umb_false_colour_plan(const float *data, const float *hit, size_t n,
                  known);
         return -1;
     }
+    info->classes = umb_channel_classes(style->channel);
     snprintf(info->cmap_name, sizeof info->cmap_name, "%s%s", info->cmap->name,
              info->reversed ? "_r" : "");
     if (style->valid_hit >= 0 && hit)

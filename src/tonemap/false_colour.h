@@ -23,6 +23,7 @@ typedef struct {
     double lo, hi;             /* the values drawn at the map's two ends */
     size_t valid;              /* pixels with a finite value */
     char no_value[64];         /* which pixels carry no value, "" if all do */
+    const char *const *classes; /* a class channel's code names (umb_channel_classes), or NULL */
 } umb_false_colour_info;
 
 /* Chooses the colormap and range: colormap NULL = the style's; range NULL = the style's rule

@@ -1,6 +1,7 @@
 /*
  * legend.h - the colour bar under a false-colour picture: the map from lo to hi, the two
- * numbers at its ends and the channel's name between them.
+ * numbers at its ends and the channel's name between them; for a class channel (physics.hit)
+ * one swatch per code with its name ("0 sky", "1 disk", ...) instead.
  */
 #ifndef UMBRA_TONEMAP_LEGEND_H
 #define UMBRA_TONEMAP_LEGEND_H
