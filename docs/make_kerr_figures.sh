@@ -33,8 +33,8 @@ square=(--set image.width=480 --set image.height=480 --set image.samples=2)
 
 # Beauty: ACES 1.0 SDR video on the sRGB display; Gargantua three stops up, as its scene file says.
 "$tonemap" "$tmp/gargantua.exr" -o "$img/gargantua.png" --exposure 3
-"$tonemap" "$tmp/m87.exr" -o "$img/m87.png"
-"$tonemap" "$tmp/retrograde.exr" -o "$img/retrograde.png"
+"$tonemap" "$tmp/m87.exr" -o "$img/m87.png" --exposure 0
+"$tonemap" "$tmp/retrograde.exr" -o "$img/retrograde.png" --exposure 0
 # g on the diverging map centred on 1, wide enough for the near-extremal disk.
 "$tonemap" "$tmp/gargantua.exr" -o "$img/gargantua-redshift.png" --aov physics.redshift \
   --range 0.2:1.8 --legend

@@ -71,13 +71,15 @@ run() {
 }
 o() { echo "$T/run/$1"; } # output path of a case
 
-run beauty "$T/small.exr" -o "$(o beauty.png)"
-run grey "$T/grey.exr" -o "$(o grey.png)" "${SDR[@]}"
+# the reference values are at exposure 0; the default, -1, is checked on its own ("default")
+run beauty "$T/small.exr" -o "$(o beauty.png)" --exposure 0
+run grey "$T/grey.exr" -o "$(o grey.png)" "${SDR[@]}" --exposure 0
+run default "$T/grey.exr" -o "$(o default.png)"
 run ev "$T/grey09.exr" -o "$(o ev.png)" --exposure 1
-run ap0 "$T/grey0.exr" -o "$(o ap0.png)"
-run tif "$T/grey.exr" -o "$(o grey.tif)"
+run ap0 "$T/grey0.exr" -o "$(o ap0.png)" --exposure 0
+run tif "$T/grey.exr" -o "$(o grey.tif)" --exposure 0
 run pq "$T/grey.exr" -o "$(o pq.exr)" "${PQ[@]}"
-run from "$T/plain.exr" -o "$(o from.png)" --from ACEScg
+run from "$T/plain.exr" -o "$(o from.png)" --from ACEScg --exposure 0
 run vir0 "$T/v5.exr" -o "$(o vir0.png)" --aov data.v --colormap viridis --range 5:6
 run cwmid "$T/v5.exr" -o "$(o cwmid.png)" --aov data.v --colormap coolwarm --range 4:6
 run cwr0 "$T/v5.exr" -o "$(o cwr0.png)" --aov data.v --colormap coolwarm_r --range 5:7
@@ -101,7 +103,7 @@ ok_run() { # ok_run NAME: exit 0 and a quiet stderr
   [ "$(cat "$T/run/$1.rc")" = 0 ] && [ ! -s "$T/run/$1.err" ] && return 0
   fail "$1: exit $(cat "$T/run/$1.rc"): $(cat "$T/run/$1.err")"; return 1
 }
-for c in beauty grey ev ap0 tif pq from vir0 cwmid cwr0 redshift sheet; do
+for c in beauty grey default ev ap0 tif pq from vir0 cwmid cwr0 redshift sheet; do
   ok_run "$c" || true
 done
 ls -a "$T/run" | grep -q '\.tmp' && fail "temporary file left" || pass "no temporary files"
@@ -137,6 +139,10 @@ pass "PNG carries its colour space and provenance"
   || fail "0.18 grey gives $(codes "$(o grey.png)")"
 [ "$(codes "$(o ev.png)")" = "91 91" ] && pass "--exposure +1 on 0.09 gives the 0.18 code" \
   || fail "exposure: $(codes "$(o ev.png)")"
+# the default grade is one stop down: 0.18 -> the code of 0.09 (display 0.2092, docs/tonemap.md)
+[ "$(codes "$(o default.png)")" = "53 53" ] && has "$(o default.png)" 'umbra:exposure: "-1"' \
+  && pass "no --exposure: -1 EV, 0.18 -> code 53" \
+  || fail "default exposure: $(codes "$(o default.png)") $(info "$(o default.png)" | grep exposure)"
 [ "$(codes "$(o ap0.png)")" = "91 91" ] && has "$(o ap0.png)" 'umbra:fromSpace: "ACES2065-1"' \
   && pass "AP0 chromaticities read as ACES2065-1" || fail "AP0: $(codes "$(o ap0.png)")"
 [ "$(codes "$(o from.png)")" = "91 91" ] && pass "--from ACEScg" || fail "--from: $(codes "$(o from.png)")"

@@ -62,6 +62,12 @@ typedef struct {
     int have_range, legend, sheet;
 } options;
 
+/* The grade when --exposure is not given. umbra's automatic exposure (output.exposure: auto)
+ * puts an unshifted blackbody at the disk's peak temperature at Y = 1; the approaching side's
+ * Doppler boost lifts the disk well above that, onto the ACES tone scale's shoulder, where it
+ * washes out to near-white. One stop down is the look of the documented pictures. */
+#define DEFAULT_EXPOSURE -1.0
+
 static void usage(FILE *f)
 {
     fprintf(f,
@@ -72,7 +78,8 @@ static void usage(FILE *f)
             "Beauty: R,G,B through an OpenColorIO display/view (default \"sRGB - Display\",\n"
             "\"ACES 1.0 - SDR Video\"); the source space comes from the EXR's chromaticities\n"
             "(AP1 = ACEScg, AP0 = ACES2065-1) unless --from names it. --exposure is in stops,\n"
-            "applied in scene-linear before the view. PNG/JPEG 8-bit, TIFF 16-bit, EXR half.\n"
+            "applied in scene-linear before the view (default -1, for umbra's automatic\n"
+            "exposure; 0 leaves the pixels as they are). PNG/JPEG 8-bit, TIFF 16-bit, EXR half.\n"
             "--aov: a data channel in false colour (colormaps viridis, magma, coolwarm; \"_r\"\n"
             "reverses), range LO:HI or the channel's default; --legend adds a colour bar.\n"
             "--contact-sheet: the beauty and every data channel, captioned, in one picture.\n"
@@ -113,6 +120,7 @@ static int parse_args(int argc, char **argv, options *o)
     memset(o, 0, sizeof *o);
     o->display = "sRGB - Display";
     o->view = "ACES 1.0 - SDR Video";
+    o->exposure = DEFAULT_EXPOSURE;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         const char **str = NULL;
