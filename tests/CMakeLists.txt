@@ -75,3 +75,5 @@ endif()
 
 set_tests_properties(test_elliptic test_kerr_exact PROPERTIES LABELS "kerr;unit")
 set_tests_properties(test_kerr_analytic_render PROPERTIES LABELS "kerr;unit")
+set_property(TEST e2e_validate_cli APPEND PROPERTY ENVIRONMENT
+  "UMBRA_VALIDATE=$<TARGET_FILE:umbra-validate>")

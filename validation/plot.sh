@@ -1,8 +1,12 @@
 #!/usr/bin/env bash
-# validation/plot.sh - the work-precision plot, docs/work-precision.png, from the CSV that
-# umbra-validate writes (validation/results/work-precision.csv).
+# validation/plot.sh - the work-precision plot from the CSV that umbra-validate writes.
 #
 #   bash validation/plot.sh [CSV] [PNG]
+#
+# Defaults: out/validation/work-precision.csv (umbra-validate's default output, under the
+# working directory) -> out/validation/work-precision.png. The committed plot is regenerated
+# only when both are named:
+#   bash validation/plot.sh validation/results/work-precision.csv docs/work-precision.png
 #
 # Four log-log panels, error against the time per ray (microseconds, one thread): disk-hit
 # radius, redshift g, escape direction and the conserved-quantity drift; one curve per method
@@ -17,9 +21,8 @@
 # Debian package with no runtime of its own to set up (no Python stack), reads the CSV directly
 # and writes an antialiased PNG headless.
 set -euo pipefail
-here=$(cd "$(dirname "$0")" && pwd)
-csv=${1:-$here/results/work-precision.csv}
-png=${2:-$here/../docs/work-precision.png}
+csv=${1:-out/validation/work-precision.csv}
+png=${2:-$(dirname "$csv")/work-precision.png}
 command -v gnuplot >/dev/null || {
   echo "plot.sh: gnuplot not found (Debian: apt-get install gnuplot-nox)" >&2
   exit 1

@@ -3,6 +3,7 @@
  *
  *   umbra-validate [--quick] [--rays N] [--kerr-rays N] [--seed S] [--out DIR] [--no-scene]
  *                  [--no-kerr] [--repeat N]
+ *   umbra-validate -h | --help | --version
  *
  * A fixed, seeded set of camera rays (pixels drawn at random from five cameras: far, close,
  * distant, inside the photon sphere, and one with no disk) is traced with every method - seed, rk4 at several fixed
@@ -27,10 +28,11 @@
  * step-doubling integrator (here). A 96 x 54 scene at a = 0.9 is rendered at a few tolerances
  * and compared with its 1e-13 render (the renderer's Kerr tracer is numerical).
  *
- * Writes DIR/work-precision.csv and DIR/work-precision.md (default DIR: validation/results);
- * validation/plot.sh turns the CSV into docs/work-precision.png. --quick: 300 rays, 320 Kerr
- * rays, 48 x 27 scenes and one pass (about a second), for the CTest sanity check. Exit 0, or 1
- * on an error.
+ * Writes DIR/work-precision.csv and DIR/work-precision.md (default DIR: out/validation, so
+ * that a run never rewrites the committed validation/results unless --out names it);
+ * validation/plot.sh turns the CSV into the plot. --quick: 300 rays, 320 Kerr rays, 48 x 27
+ * scenes and one pass (about a second), for the CTest sanity check. Exit 0, 1 on an error, 2 on
+ * a usage error.
  */
 #include <errno.h>
 #include <math.h>
@@ -51,6 +53,7 @@
 #include "render/camera.h"
 #include "render/render.h"
 #include "scene/scene.h"
+#include "umbra_version.h"
 
 #define PROG "umbra-validate"
 
@@ -1176,35 +1179,93 @@ static int publish_reports(const char *csv_path, const char *csv, size_t csv_len
     return 0;
 }
 
+#define DEFAULT_OUT "out/validation"
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+            "usage: " PROG " [--quick] [--rays N] [--kerr-rays N] [--seed S] [--out DIR]\n"
+            "                      [--no-scene] [--no-kerr] [--repeat N]\n"
+            "       " PROG " -h | --help | --version\n"
+            "Error against run time of every integrator on a seeded ray set, against the closed\n"
+            "forms (docs/validation.md). Writes DIR/work-precision.csv and DIR/work-precision.md.\n"
+            "  --out DIR       where to write (default " DEFAULT_OUT "; validation/results is the\n"
+            "                  committed copy: regenerate it only on purpose)\n"
+            "  --rays N        Schwarzschild rays (default 20000)\n"
+            "  --kerr-rays N   Kerr rays (default: as many as --rays)\n"
+            "  --seed S        seed of both ray sets (default 20240601)\n"
+            "  --repeat N      timing passes, the best is kept (default 3)\n"
+            "  --quick         300 rays, 320 Kerr rays, 48 x 27 scenes, one pass (about a second)\n"
+            "  --no-scene      skip the scene renders compared pixel by pixel\n"
+            "  --no-kerr       skip the Kerr ray set and its scene\n"
+            "  -h, --help      this help\n"
+            "  --version       the program version\n"
+            "Exit status: 0 done, 1 an error, 2 a usage error.\n");
+}
+
+/* A positive count, or -1 after a one-line message naming the option and the value. */
+static long positive(const char *opt, const char *v)
+{
+    char *end;
+    errno = 0;
+    long n = strtol(v, &end, 10);
+    if (errno || end == v || *end || n < 1) {
+        fprintf(stderr, PROG ": %s \"%s\" is not a positive whole number\n", opt, v);
+        return -1;
+    }
+    return n;
+}
+
 int main(int argc, char **argv)
 {
     long nrays = 20000, kerr_rays = -1; /* -1: as many as --rays */
     int quick = 0, scene = 1, repeat = 3, kerr = 1;
     uint64_t seed = 20240601;
-    const char *out = "validation/results";
+    const char *out = DEFAULT_OUT;
     umb_signals_install();
     for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        const int more = i + 1 < argc;
+        if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
+            usage(stdout);
+            return 0;
+        } else if (!strcmp(a, "--version")) {
+            printf(PROG " %s\n", UMBRA_VERSION);
+            return 0;
+        } else if ((!strcmp(a, "--rays") || !strcmp(a, "--kerr-rays") || !strcmp(a, "--repeat")) &&
+                   more) {
+            const long n = positive(a, argv[++i]);
+            if (n < 0)
+                return 2;
+            if (!strcmp(a, "--rays"))
+                nrays = n;
+            else if (!strcmp(a, "--kerr-rays"))
+                kerr_rays = n;
+            else if (n > 1000) {
+                fprintf(stderr, PROG ": --repeat \"%s\" is out of range (1 to 1000)\n", argv[i]);
+                return 2;
+            } else
+                repeat = (int)n;
+            continue;
+        }
         if (!strcmp(argv[i], "--quick"))
             quick = 1;
         else if (!strcmp(argv[i], "--no-scene"))
             scene = 0;
         else if (!strcmp(argv[i], "--no-kerr"))
             kerr = 0;
-        else if (!strcmp(argv[i], "--kerr-rays") && i + 1 < argc)
-            kerr_rays = atol(argv[++i]);
-        else if (!strcmp(argv[i], "--rays") && i + 1 < argc)
-            nrays = atol(argv[++i]);
-        else if (!strcmp(argv[i], "--seed") && i + 1 < argc)
+        else if (!strcmp(argv[i], "--seed") && more)
             seed = strtoull(argv[++i], NULL, 10);
-        else if (!strcmp(argv[i], "--repeat") && i + 1 < argc)
-            repeat = atoi(argv[++i]);
-        else if (!strcmp(argv[i], "--out") && i + 1 < argc)
+        else if (!strcmp(argv[i], "--out") && more)
             out = argv[++i];
         else {
-            fprintf(stderr,
-                    "usage: " PROG " [--quick] [--rays N] [--kerr-rays N] [--seed S] [--out DIR]"
-                    " [--no-scene] [--no-kerr] [--repeat N]\n");
-            return !strcmp(argv[i], "--help") ? 0 : 1;
+            const int valued = !strcmp(a, "--rays") || !strcmp(a, "--kerr-rays") ||
+                               !strcmp(a, "--repeat") || !strcmp(a, "--seed") ||
+                               !strcmp(a, "--out");
+            fprintf(stderr, PROG ": %s \"%s\" (" PROG " --help lists the options)\n",
+                    valued ? "a value must follow" : a[0] == '-' ? "unknown option"
+                                                               : "unexpected argument", a);
+            return 2;
         }
     }
     if (quick)
