@@ -56,6 +56,26 @@ for ch in $data; do
 done
 ((fails == before)) && pass "$nch channels documented (aovs.md verbatim and its layers, tonemap.md styles, README)"
 
+# Commands in the docs' sh blocks run as pasted from the source tree: the programs are called
+# by their build path, and a render of default.yaml changed by --set names its own output
+# instead of silently replacing out/default.exr (the quick start's file).
+before=$fails
+for f in "$UMBRA_SOURCE_DIR"/README.md "$UMBRA_SOURCE_DIR"/docs/*.md; do
+  while IFS= read -r bad; do
+    [ -n "$bad" ] && fail "${f#"$UMBRA_SOURCE_DIR"/}: $bad"
+  done < <(awk '/^```/ { if (inb) inb = 0; else { inb = 1; sh = ($0 ~ /^```(sh|bash)/) }; cmd = ""; next }
+    inb && sh {
+      line = $0; cont = sub(/\\$/, "", line); cmd = cmd line
+      if (cont) next
+      if (cmd ~ /(^|[;&|(] *|do +)(umbra-render|umbra-tonemap|umbra-plate|umbra-validate)( |$)/)
+        print "line " NR ": call the program as build/...: " cmd
+      if (cmd ~ /umbra-render +config\/scenes\/default\.yaml/ && cmd ~ /--set/ && cmd !~ / -o /)
+        print "line " NR ": --set without -o overwrites out/default.exr: " cmd
+      cmd = ""
+    }' "$f")
+done
+((fails == before)) && pass "docs commands call build/umbra-* and name their outputs"
+
 for f in scene camera aovs physics index safety; do
   [ -s "$UMBRA_SOURCE_DIR/docs/$f.md" ] || fail "docs/$f.md missing"
 done
