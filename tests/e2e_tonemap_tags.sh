@@ -35,16 +35,20 @@ chrm() { for v in "$@"; do printf '%08x' "$v"; done; }
 REC709=$(chrm 31270 32900 64000 33000 30000 60000 15000 6000)
 P3=$(chrm 31270 32900 68000 32000 26500 69000 15000 6000)
 
-"$TM" "$T/grey.exr" -o "$T/srgb.png" &&
-  "$TM" "$T/grey.exr" -o "$T/tv.png" --display "Rec.1886 Rec.709 - Display" &&
-  "$TM" "$T/grey.exr" -o "$T/p3.png" --display "P3-D65 - Display" &&
-  "$TM" "$T/grey.exr" -o "$T/raw.png" --view Raw &&
-  "$TM" "$T/data.exr" -o "$T/aov.png" --aov physics.rmin &&
-  "$TM" "$T/grey.exr" -o "$T/pq.exr" --display "Rec.2100-PQ - Display" \
-    --view "ACES 1.1 - HDR Video (1000 nits & P3 lim)" &&
-  "$TM" "$T/grey.exr" -o "$T/pqp3.exr" --display "ST2084-P3-D65 - Display" \
-    --view "ACES 1.1 - HDR Video (1000 nits & P3 lim)" &&
-  "$TM" "$T/grey.exr" -o "$T/sdr.exr" || fail "umbra-tonemap failed"
+# the runs in parallel (each spends ~0.3 s loading OpenImageIO): NAME then the arguments
+tm() { local name="$1"; shift; ( "$TM" "$@" > "$T/$name.log" 2>&1 || echo "$name" >> "$T/failed" ) & }
+tm srgb "$T/grey.exr" -o "$T/srgb.png"
+tm tv "$T/grey.exr" -o "$T/tv.png" --display "Rec.1886 Rec.709 - Display"
+tm p3 "$T/grey.exr" -o "$T/p3.png" --display "P3-D65 - Display"
+tm raw "$T/grey.exr" -o "$T/raw.png" --view Raw
+tm aov "$T/data.exr" -o "$T/aov.png" --aov physics.rmin
+tm pq "$T/grey.exr" -o "$T/pq.exr" --display "Rec.2100-PQ - Display" \
+  --view "ACES 1.1 - HDR Video (1000 nits & P3 lim)"
+tm pqp3 "$T/grey.exr" -o "$T/pqp3.exr" --display "ST2084-P3-D65 - Display" \
+  --view "ACES 1.1 - HDR Video (1000 nits & P3 lim)"
+tm sdr "$T/grey.exr" -o "$T/sdr.exr"
+wait
+[ -e "$T/failed" ] && fail "umbra-tonemap failed: $(cat "$T/failed")"
 
 for f in srgb aov; do
   c=$(chunks "$T/$f.png")
