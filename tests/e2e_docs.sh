@@ -56,6 +56,20 @@ for ch in $data; do
 done
 ((fails == before)) && pass "$nch channels documented (aovs.md verbatim and its layers, tonemap.md styles, README)"
 
+# A quoted error-estimate line names every channel the estimate reports (ERR = 1 in the table).
+reported=$(sed -n 's/^ *X([A-Z_]*, [a-z_]*, "\([A-Za-z_.]*\)", "[^"]*", 1,.*/\1/p' \
+  "$UMBRA_SOURCE_DIR/src/aov/aov_table.h")
+[ "$(echo "$reported" | wc -w)" -gt 3 ] || fail "no error-reported channels read from aov_table.h"
+before=$fails
+for f in "$UMBRA_SOURCE_DIR"/README.md "$UMBRA_SOURCE_DIR"/docs/*.md; do
+  while IFS=: read -r ln line; do
+    for ch in $reported; do
+      grep -qF " $ch max " <<< "$line" || fail "${f#"$UMBRA_SOURCE_DIR"/}:$ln: the quoted error estimate lacks $ch"
+    done
+  done < <(grep -n 'error estimate vs .* hit mismatches;' "$f")
+done
+((fails == before)) && pass "quoted error estimates name every reported channel"
+
 # Commands in the docs' sh blocks run as pasted from the source tree: the programs are called
 # by their build path, and a render of default.yaml changed by --set names its own output
 # instead of silently replacing out/default.exr (the quick start's file).
