@@ -3,7 +3,8 @@
  * value -> known colour), false-colour ranges and no-value pixels, the chromaticities -> colour
  * space rule, output formats, and the OCIO bridge against the reference values of the ACES
  * 1.0 SDR/HDR output transforms (docs/tonemap.md; OpenColorIO 2.1.2); the memory estimate and
- * the encoder's report of an allocation failure; a default style for every channel of the table.
+ * the encoder's report of an allocation failure; a default style for every channel of the table;
+ * the displays' PNG colour chunks (CRC against the PNG specification's check value).
  */
 #include <math.h>
 #include <stdint.h>
@@ -18,6 +19,8 @@
 #include "check.h"
 #include "tonemap/bridge.h"
 #include "tonemap/budget.h"
+#include "tonemap/display_tag.h"
+#include "tonemap/legend.h"
 #include "tonemap/channel_style.h"
 #include "tonemap/colormap.h"
 #include "tonemap/false_colour.h"
@@ -155,6 +158,11 @@ static void test_false_colour(void)
     CHECK(umb_false_colour_plan(cls, cls, 3, umb_channel_style_for("physics.hit"), NULL, NULL,
                                 &info, err, sizeof err) == 0);
     CHECK(info.lo == 0.0 && info.hi == 3.0);
+    CHECK(info.classes && !strcmp(info.classes[0], "sky") && !strcmp(info.classes[2], "horizon") &&
+          info.classes[4] == NULL);
+    umb_false_colour_plan(cls, cls, 3, umb_channel_style_for("physics.order"), NULL, NULL, &info,
+                          err, sizeof err);
+    CHECK(info.classes == NULL && umb_channel_classes("my.channel") == NULL);
     const float k[2] = {5.0f, 5.0f};
     CHECK(umb_false_colour_plan(k, NULL, 2, umb_channel_style_for("my.channel"), NULL, NULL,
                                 &info, err, sizeof err) == 0);
@@ -380,8 +388,67 @@ static void test_memory(void)
           WEXITSTATUS(status) == 0);
 }
 
+/* physics.hit's legend is one swatch per class in the class's colour, not a continuous bar.
+ * (Run last: drawing text loads the font, whose memory would upset test_memory's limit.) */
+static void test_class_legend(void)
+{
+    const float cls[3] = {0, 1, 2};
+    umb_false_colour_info info;
+    char err[512];
+    CHECK(umb_false_colour_plan(cls, cls, 3, umb_channel_style_for("physics.hit"), NULL, NULL,
+                                &info, err, sizeof err) == 0);
+    umb_picture leg;
+    CHECK(umb_picture_alloc(&leg, 206, UMB_LEGEND_HEIGHT, NULL) == 0);
+    if (umb_legend_draw(&leg, 0, 0, 206, &info, NULL, err, sizeof err) == 0) {
+        /* bar 6..200 (194 px): 4 swatches of 47 px, 2 px apart; row 8 is inside the bar */
+        for (int c = 0; c < 4; c++) {
+            float want[3];
+            umb_false_colour_of(&info, (double)c, want);
+            const float *got = leg.px + 3 * (size_t)(8 * 206 + 6 + c * 49 + 23);
+            CHECK(got[0] == want[0] && got[1] == want[1] && got[2] == want[2]);
+        }
+        const float *gap = leg.px + 3 * (size_t)(8 * 206 + 6 + 47);
+        CHECK(gap[0] == UMB_SHEET_BACKGROUND[0]);
+    } else {
+        fprintf(stderr, "tonemap_units: no font, the class legend is not drawn: %s\n", err);
+    }
+    umb_picture_free(&leg);
+}
+
+static unsigned long be32(const unsigned char *p)
+{
+    return (unsigned long)p[0] << 24 | (unsigned long)p[1] << 16 | (unsigned long)p[2] << 8 | p[3];
+}
+
+static void test_display_tags(void)
+{
+    /* CRC-32 check value of "123456789" (ISO 3309); IEND's CRC as every PNG ends with it */
+    CHECK(umb_png_crc((const unsigned char *)"123456789", 9, 0) == 0xcbf43926UL);
+    CHECK(umb_png_crc((const unsigned char *)"IEND", 4, 0) == 0xae426082UL);
+    const umb_display_tag *s = umb_display_tag_find("sRGB - Display");
+    CHECK(s && s->transfer == UMB_TRANSFER_SRGB);
+    CHECK(umb_display_tag_find("Raw") == NULL && umb_display_tag_find(NULL) == NULL);
+    unsigned char b[128];
+    size_t n = umb_display_png_chunks(s, b, sizeof b);
+    CHECK(n == 44 + 16 + 13); /* cHRM (32 bytes), gAMA (4), sRGB (1), 12 each around */
+    CHECK(be32(b) == 32 && !memcmp(b + 4, "cHRM", 4));
+    CHECK(be32(b + 8) == 31270 && be32(b + 12) == 32900 && be32(b + 16) == 64000 &&
+          be32(b + 36) == 6000); /* white first, blue y last (PNG 11.3.3.1) */
+    CHECK(be32(b + 40) == umb_png_crc(b + 4, 36, 0));
+    CHECK(!memcmp(b + 48, "gAMA", 4) && be32(b + 52) == 45455);
+    CHECK(!memcmp(b + 64, "sRGB", 4) && b[68] == 0);
+    const umb_display_tag *p3 = umb_display_tag_find("P3-D65 - Display");
+    n = umb_display_png_chunks(p3, b, sizeof b);
+    CHECK(n == 44 + 16 && be32(b + 16) == 68000 && be32(b + 52) == 38462); /* 1/2.6 */
+    CHECK(umb_display_png_chunks(umb_display_tag_find("Rec.2100-PQ - Display"), b, sizeof b) == 0);
+    CHECK(umb_display_png_chunks(s, b, 50) == 0); /* too small: nothing, not a partial chunk */
+    const umb_display_tag *pq = umb_display_tag_find("Rec.2100-PQ - Display");
+    CHECK(pq && pq->xy[0] == 0.708f && pq->xy[7] == 0.3290f);
+}
+
 int main(void)
 {
+    test_display_tags();
     test_colormaps();
     test_false_colour();
     test_channel_styles();
@@ -389,5 +456,6 @@ int main(void)
     test_output_and_picture();
     test_ocio_bridge();
     test_memory();
+    test_class_legend();
     CHECK_DONE();
 }
