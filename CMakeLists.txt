@@ -77,6 +77,25 @@ target_link_libraries(umbra-validate PRIVATE umbra_core)
 add_executable(umbra-plate tools/umbra_plate.c)
 target_link_libraries(umbra-plate PRIVATE umbra_core)
 
+# The live preview (docs/preview.md): the page's sources stay in preview/; the display look is
+# baked at build time from ocio/config.ocio's default display and view ("sRGB - Display",
+# "ACES 1.0 - SDR Video") with OpenColorIO's ociobakelut, over ACEScct (a log shaper for the
+# linear ACEScg range).
+find_program(UMBRA_OCIOBAKELUT ociobakelut REQUIRED)
+set(UMBRA_PREVIEW_LUT ${CMAKE_BINARY_DIR}/preview/aces_srgb.cube)
+add_custom_command(
+  OUTPUT ${UMBRA_PREVIEW_LUT}
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR}/ocio/config.ocio -DOUT=${UMBRA_PREVIEW_LUT}
+          -DBAKE=${UMBRA_OCIOBAKELUT} -P ${CMAKE_SOURCE_DIR}/preview/bake_lut.cmake
+  DEPENDS ${CMAKE_SOURCE_DIR}/ocio/config.ocio ${CMAKE_SOURCE_DIR}/preview/bake_lut.cmake
+  COMMENT "Baking the preview's display look (ociobakelut)")
+add_custom_target(umbra_preview_lut DEPENDS ${UMBRA_PREVIEW_LUT})
+add_executable(umbra-preview src/cli/umbra_preview.c)
+target_link_libraries(umbra-preview PRIVATE umbra_core)
+target_compile_definitions(umbra-preview PRIVATE
+  UMBRA_PREVIEW_SOURCE_DIR="${CMAKE_SOURCE_DIR}/preview" UMBRA_PREVIEW_LUT="${UMBRA_PREVIEW_LUT}")
+add_dependencies(umbra-preview umbra_preview_lut)
+
 include(GNUInstallDirs)
 install(TARGETS umbra-render umbra-plate RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 

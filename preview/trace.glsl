@@ -1,0 +1,422 @@
+#version 300 es
+// trace.glsl - umbra's live preview: one backward null geodesic per pixel, in single precision.
+//
+// The same physics as the C renderer (src/physics, src/render), re-expressed for a fragment
+// shader; every formula below names the C function it mirrors, which cites the source:
+//   camera      umb_camera_generate (camera.c), umb_kerr_ray_zamo / _distant (kerr.c)
+//   spin 0      the Binet equation u'' = 3u^2 - u in the swept angle phi (geodesic.h), RK4, the
+//               equatorial crossings at phi_1 + k pi landed on exactly (umb_ray_first_crossing)
+//   spin != 0   Mino-time second-order system of kerr.h: u'' = U'(u)/2 and the sphere point n,
+//               n'' = -|n'|^2 n + (aE)^2 n_z (e_z - n_z n), RK4 with a step set by the ray's
+//               angular rate, crossings (n_z = 0) landed on by Newton on the step length
+//   disk        umb_disk_redshift / umb_disk_temperature (disk.c): BPT circular orbits outside
+//               the ISCO, the ISCO-constant plunge inside, Novikov-Thorne or Shakura-Sunyaev flux
+//   colour      a blackbody at g T (I_nu / nu^3 invariant), XYZ from the renderer's own ln-T
+//               table (umb_xyz_lut, cubic Hermite), XYZ -> ACEScg (umb_xyz_to_acescg)
+//   look        ACEScg -> ACEScct -> the 3D LUT baked from ocio/config.ocio's
+//               "sRGB - Display" / "ACES 1.0 - SDR Video" (ociobakelut)
+precision highp float;
+precision highp int;
+precision highp sampler2D;
+precision highp sampler3D;
+
+uniform vec2 uRes;            // pixels of the image being rendered
+uniform int uSnapshot;        // 1: write the data targets; 0: the display colour
+// camera (camera.c): view frame with roll, spherical frame at azimuth 0
+uniform int uDistant;
+uniform float uRcam, uHalfW, uHalfH, uThetaO;
+uniform vec3 uFwd, uRight, uUp, uEr, uEth, uEph;
+// spacetime
+uniform float uSpin, uRplus, uRminus;
+// disk (disk.c, umb_disk)
+uniform int uDisk, uProfile;  // profile: 0 Novikov-Thorne, 1 Shakura-Sunyaev
+uniform float uRin, uRout, uRisco, uRzero, uLnFmax, uTpeak, uEisco, uLisco;
+uniform int uMaxOrder;        // crossings followed before a ray is given up as dark
+// colour
+uniform sampler2D uXyz;       // row 0: ln X, ln Y, ln Z at ln T nodes; row 1: their d/d ln T
+uniform float uLnT0, uDlnT;   // first node and spacing
+uniform int uNodes;
+uniform float uLnScale;       // exposure * ln 2
+uniform mat3 uXyzToAp1;
+uniform sampler3D uLut;
+uniform float uLutSize;
+uniform int uLook;            // 1: apply the LUT (display); 0: linear (snapshot)
+uniform float uStep;          // angular step of the tracers, rad
+
+layout(location = 0) out vec4 oBeauty;   // R, G, B (ACEScg), physics.hit
+layout(location = 1) out vec4 oData;     // physics.order, physics.rhit, physics.redshift, 1
+layout(location = 2) out vec4 oLook;     // the display colour (snapshot: the look's check)
+
+const float PI = 3.14159265358979;
+const int HIT_SKY = 0, HIT_DISK = 1, HIT_HORIZON = 2, HIT_UNRESOLVED = 3;
+const int MAX_STEPS = 3000;
+
+struct Hit {
+    int hit;
+    int order;
+    float r;          // r of the disk hit
+    bool outgoing;    // backward ray moving outward at the hit
+};
+
+// ---- Novikov-Thorne / Shakura-Sunyaev flux (umb_flux_novikov_thorne, umb_disk_flux) ----
+float fluxNT(float a, float r0, float r)
+{
+    if (!(r > r0))
+        return 0.0;
+    float x = sqrt(r), x0 = sqrt(r0);
+    float th = acos(clamp(a, -1.0, 1.0));
+    float xi[3];
+    xi[0] = 2.0 * cos((th - PI) / 3.0);
+    xi[1] = 2.0 * cos((th + PI) / 3.0);
+    xi[2] = -2.0 * cos(th / 3.0);
+    float br = x - x0 - 1.5 * a * log(x / x0);
+    for (int i = 0; i < 3; i++) {
+        float xj = xi[(i + 1) % 3], xk = xi[(i + 2) % 3];
+        float num = 3.0 * (xi[i] - a) * (xi[i] - a);
+        if (num == 0.0 || abs(xi[i] - xj) < 1e-6 || abs(xi[i] - xk) < 1e-6)
+            continue;
+        float c = num / (xi[i] * (xi[i] - xj) * (xi[i] - xk));
+        br -= c * log((x - xi[i]) / (x0 - xi[i]));
+    }
+    return 3.0 / (8.0 * PI) * br / (x * x * x * x * (x * x * x - 3.0 * x + 2.0 * a));
+}
+
+float diskTemperature(float r)
+{
+    float f;
+    if (uProfile == 0) {
+        f = fluxNT(uSpin, uRzero, r);
+    } else {
+        f = r > uRzero ? 3.0 / (8.0 * PI * r * r * r) * (1.0 - sqrt(uRzero / r)) : 0.0;
+    }
+    if (!(f > 0.0))
+        return 0.0;
+    return uTpeak * exp(0.25 * (log(f) - uLnFmax));
+}
+
+// ---- gas 4-velocity and g (gas_velocity, umb_disk_redshift) ----
+// photon: e = -p_t, l = p_phi, k = Carter's K, eobs = -p.u of the camera; outgoing: the physical
+// photon moves outward from the emitter. Returns g (0 where the gas has no timelike orbit).
+float diskRedshift(float r, float e, float l, float k, float eobs, bool outgoing)
+{
+    float a = uSpin, sgn = outgoing ? 1.0 : -1.0;
+    float dl = (r - uRplus) * (r - uRminus), r2a2 = r * r + a * a;
+    float ut, ur, uph;
+    if (r >= uRisco) {
+        float x = sqrt(r);
+        float s = x * x * x - 3.0 * x + 2.0 * a;
+        if (!(s > 0.0))
+            return 0.0;
+        ut = (r * x + a) / (sqrt(x) * x * sqrt(s));
+        ur = 0.0;
+        uph = ut / (r * x + a);
+    } else {
+        float E = uEisco, L = uLisco;
+        float pg = E * r2a2 - a * L;
+        if (!(dl > 0.0))
+            return 0.0;
+        ut = (r2a2 * pg / dl - a * (a * E - L)) / (r * r);
+        uph = (a * pg / dl - (a * E - L)) / (r * r);
+        float rg = pg * pg - dl * (r * r + (L - a * E) * (L - a * E));
+        ur = -sqrt(max(0.0, rg)) / (r * r);
+    }
+    float pp = e * r2a2 - a * l;
+    float pr = sgn * sqrt(max(0.0, pp * pp - dl * k)) / dl;
+    float nu = e * ut - l * uph - pr * ur;
+    return nu > 0.0 ? eobs / nu : 0.0;
+}
+
+// ---- Schwarzschild: the Binet equation in the orbit plane (geodesic.h) ----
+vec2 binetRk4(vec2 y, float h)
+{
+    vec2 k1 = vec2(y.y, 3.0 * y.x * y.x - y.x);
+    vec2 y2 = y + 0.5 * h * k1;
+    vec2 k2 = vec2(y2.y, 3.0 * y2.x * y2.x - y2.x);
+    vec2 y3 = y + 0.5 * h * k2;
+    vec2 k3 = vec2(y3.y, 3.0 * y3.x * y3.x - y3.x);
+    vec2 y4 = y + h * k3;
+    vec2 k4 = vec2(y4.y, 3.0 * y4.x * y4.x - y4.x);
+    return y + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+}
+
+// ex, ey: the orbit plane; u0, w0: u and du/dphi at the camera. Escapes end at u = 0, captures
+// at u = 1/2; a crossing k (phi_1 + k pi) inside [r_in, r_out] is a disk hit of order k.
+Hit traceSchwarzschild(vec3 ex, vec3 ey, float u0, float w0)
+{
+    Hit res = Hit(HIT_UNRESOLVED, 0, 0.0, false);
+    float phiC = -1.0;
+    if (ex.z != 0.0 || ey.z != 0.0) {
+        phiC = mod(atan(ey.z, ex.z) + 0.5 * PI, PI);
+        if (phiC < 1e-6)
+            phiC += PI;
+    }
+    vec2 y = vec2(u0, w0);
+    float phi = 0.0;
+    for (int i = 0; i < MAX_STEPS; i++) {
+        float h = uStep;
+        bool cross = phiC > 0.0 && phi + h >= phiC;
+        if (cross)
+            h = phiC - phi;
+        vec2 y1 = binetRk4(y, h);
+        if (y1.x >= 0.5) {
+            res.hit = HIT_HORIZON;
+            return res;
+        }
+        if (y1.x <= 0.0) {
+            res.hit = HIT_SKY;
+            return res;
+        }
+        y = y1;
+        phi += h;
+        if (cross) {
+            float r = 1.0 / y.x;
+            if (uDisk == 1 && r >= uRin && r <= uRout) {
+                res.hit = HIT_DISK;
+                res.r = r;
+                res.outgoing = y.y < 0.0;
+                return res;
+            }
+            res.order++;
+            if (res.order > uMaxOrder)
+                return res;
+            phiC = phi + PI;
+        }
+    }
+    return res;
+}
+
+// ---- Kerr: Mino-time system (kerr.h) ----
+struct KS {
+    float u, w;       // u = 1/r, du/dsigma
+    vec3 n, dn;       // sphere point and its derivative
+};
+
+struct KC {
+    float a, e, l, q, c, k, a2, a2e2;
+};
+
+float potDu(KC K, float u)
+{
+    return 4.0 * K.c * u * (K.e + K.c * u * u) - K.k * u * (2.0 - 6.0 * u + 4.0 * K.a2 * u * u);
+}
+
+KS kerrRhs(KC K, KS y)
+{
+    KS d;
+    d.u = y.w;
+    d.w = 0.5 * potDu(K, y.u);
+    float v2 = dot(y.dn, y.dn);
+    float f = K.a2e2 * y.n.z;
+    d.n = y.dn;
+    d.dn = -(v2 + f * y.n.z) * y.n + vec3(0.0, 0.0, f);
+    return d;
+}
+
+KS ksAdd(KS y, KS d, float h)
+{
+    return KS(y.u + h * d.u, y.w + h * d.w, y.n + h * d.n, y.dn + h * d.dn);
+}
+
+KS kerrRk4(KC K, KS y, float h)
+{
+    KS k1 = kerrRhs(K, y);
+    KS k2 = kerrRhs(K, ksAdd(y, k1, 0.5 * h));
+    KS k3 = kerrRhs(K, ksAdd(y, k2, 0.5 * h));
+    KS k4 = kerrRhs(K, ksAdd(y, k3, h));
+    KS o;
+    o.u = y.u + h / 6.0 * (k1.u + 2.0 * k2.u + 2.0 * k3.u + k4.u);
+    o.w = y.w + h / 6.0 * (k1.w + 2.0 * k2.w + 2.0 * k3.w + k4.w);
+    o.n = y.n + h / 6.0 * (k1.n + 2.0 * k2.n + 2.0 * k3.n + k4.n);
+    o.dn = y.dn + h / 6.0 * (k1.dn + 2.0 * k2.dn + 2.0 * k3.dn + k4.dn);
+    return o;
+}
+
+Hit traceKerr(KC K, KS y)
+{
+    Hit res = Hit(HIT_UNRESOLVED, 0, 0.0, false);
+    // capture at r+ (1 + 1e-4): far below a pixel, above float round-off of u
+    float uCap = 1.0 / (uRplus * (1.0 + 1e-4));
+    int zs = y.n.z > 0.0 ? 1 : (y.n.z < 0.0 ? -1 : (y.dn.z > 0.0 ? 1 : (y.dn.z < 0.0 ? -1 : 0)));
+    // |n'| <= wn: a step of uStep / wn turns the sphere point by at most uStep (kerr.c's h_max,
+    // finer); for a nearly radial ray, u' = E at infinity bounds it the same way.
+    float wn = sqrt(max(0.0, K.q + K.l * K.l + K.a2e2));
+    float hBase = uStep / max(max(wn, abs(K.e)), 1e-6);
+    for (int i = 0; i < MAX_STEPS; i++) {
+        // near the hole the potential's terms grow like K u^2: the step follows r
+        float h = hBase * clamp(0.25 / max(y.u, 1e-6), 0.25, 1.0);
+        KS y1 = kerrRk4(K, y, h);
+        if (zs != 0 && float(zs) * y1.n.z < 0.0) {
+            // Newton on the step length from the linear estimate, each iterate one step from y
+            float s = h * y.n.z / (y.n.z - y1.n.z);
+            KS ys = kerrRk4(K, y, s);
+            for (int it = 0; it < 3; it++) {
+                if (!(abs(ys.dn.z) > 0.0))
+                    break;
+                float ds = -ys.n.z / ys.dn.z;
+                if (!(abs(ds) <= 0.5 * h) || !(s + ds > 0.0))
+                    break;
+                s += ds;
+                ys = kerrRk4(K, y, s);
+            }
+            if (ys.u >= uCap) {
+                res.hit = HIT_HORIZON;
+                return res;
+            }
+            if (ys.u <= 0.0) {
+                res.hit = HIT_SKY;
+                return res;
+            }
+            y = ys;
+            float r = 1.0 / y.u;
+            if (uDisk == 1 && r >= uRin && r <= uRout) {
+                res.hit = HIT_DISK;
+                res.r = r;
+                res.outgoing = y.w < 0.0;
+                return res;
+            }
+            res.order++;
+            if (res.order > uMaxOrder)
+                return res;
+            zs = -zs;
+            continue;
+        }
+        if (y1.u >= uCap) {
+            res.hit = HIT_HORIZON;
+            return res;
+        }
+        if (y1.u <= 0.0) {
+            res.hit = HIT_SKY;
+            return res;
+        }
+        y = y1;
+    }
+    return res;
+}
+
+// ---- colour (umb_blackbody_xyz_lut, umb_xyz_to_acescg) ----
+vec3 blackbodyXyz(float T)
+{
+    if (!(T > 0.0))
+        return vec3(0.0);
+    float x = (log(T) - uLnT0) / uDlnT;
+    if (x < 0.0)
+        return vec3(0.0); // colder than the table: below any exposure that matters
+    int i = min(int(floor(x)), uNodes - 2);
+    float t = x - float(i);
+    vec3 f0 = texelFetch(uXyz, ivec2(i, 0), 0).xyz, f1 = texelFetch(uXyz, ivec2(i + 1, 0), 0).xyz;
+    vec3 d0 = texelFetch(uXyz, ivec2(i, 1), 0).xyz * uDlnT;
+    vec3 d1 = texelFetch(uXyz, ivec2(i + 1, 1), 0).xyz * uDlnT;
+    // cubic Hermite on [0, 1] (beyond the last node: its tangent line)
+    float t2 = t * t, t3 = t2 * t;
+    vec3 v = t <= 1.0 ? (2.0 * t3 - 3.0 * t2 + 1.0) * f0 + (t3 - 2.0 * t2 + t) * d0 +
+                            (-2.0 * t3 + 3.0 * t2) * f1 + (t3 - t2) * d1
+                      : f1 + (t - 1.0) * d1;
+    return exp(min(v + uLnScale, vec3(80.0)));
+}
+
+// ---- the look: ACEScg -> ACEScct (S-2016-001) -> baked output transform ----
+vec3 look(vec3 rgb)
+{
+    vec3 cct;
+    for (int i = 0; i < 3; i++) {
+        float x = rgb[i];
+        cct[i] = x <= 0.0078125 ? 10.5402377416545 * x + 0.0729055341958355
+                                : (log2(x) + 9.72) / 17.52;
+    }
+    cct = clamp(cct, 0.0, 1.0);
+    vec3 c = (cct * (uLutSize - 1.0) + 0.5) / uLutSize;
+    return texture(uLut, c).rgb;
+}
+
+void main()
+{
+    vec2 px = vec2(gl_FragCoord.x, uRes.y - gl_FragCoord.y); // pixel centres, top-left origin
+    float sx = (2.0 * px.x / uRes.x - 1.0) * uHalfW;
+    float sy = (1.0 - 2.0 * px.y / uRes.y) * uHalfH;
+    Hit h;
+    float g = 0.0;
+    if (uSpin == 0.0) {
+        vec3 ex = uEr, t;
+        float u0, w0, b, eobs;
+        bool radial = false, inward = true;
+        if (uDistant == 1) {
+            t = sx * uRight + sy * uUp;
+            b = length(t);
+            u0 = 0.0;
+            w0 = b > 0.0 ? 1.0 / b : 1.0;
+            eobs = 1.0;
+        } else {
+            vec3 n = normalize(uFwd + sx * uRight + sy * uUp);
+            float cosOut = dot(n, uEr);
+            t = n - cosOut * uEr;
+            float tn = length(t);
+            float lapse = sqrt(1.0 - 2.0 / uRcam);
+            u0 = 1.0 / uRcam;
+            b = uRcam * tn / lapse; // umb_schw_impact_static
+            w0 = tn > 0.0 ? -u0 * lapse * cosOut / tn : 0.0;
+            eobs = 1.0 / lapse;
+            inward = cosOut < 0.0;
+        }
+        float tn = length(t);
+        if (!(tn > 1e-30)) {
+            h = Hit(inward ? HIT_HORIZON : HIT_SKY, 0, 0.0, false);
+        } else {
+            vec3 ey = t / tn;
+            h = traceSchwarzschild(ex, ey, u0, w0);
+            if (h.hit == HIT_DISK) {
+                float lam = -b * cross(ex, ey).z;
+                g = diskRedshift(h.r, 1.0, lam, b * b, eobs, !h.outgoing);
+            }
+        }
+    } else {
+        float a = uSpin, st = sin(uThetaO), ct = cos(uThetaO);
+        KC K;
+        KS y;
+        K.a = a;
+        if (uDistant == 1) {
+            vec3 t = sx * uRight + sy * uUp;
+            float alpha = dot(t, uEph), beta = -dot(t, uEth);
+            K.e = 1.0;
+            K.l = -alpha * st;
+            K.q = beta * beta + (alpha * alpha - a * a) * ct * ct;
+            y = KS(0.0, 1.0, uEr, alpha * uEph - beta * uEth);
+        } else {
+            vec3 nv = normalize(uFwd + sx * uRight + sy * uUp);
+            vec3 loc = vec3(dot(nv, uEr), dot(nv, uEth), dot(nv, uEph));
+            float r = uRcam;
+            float delta = (r - uRplus) * (r - uRminus);
+            float sigma = r * r + a * a * ct * ct;
+            float r2a2 = r * r + a * a;
+            float bigA = r2a2 * r2a2 - a * a * delta * st * st;
+            float lapse = sqrt(sigma * delta / bigA), omega = 2.0 * a * r / bigA;
+            float rho = sqrt(bigA / sigma);
+            float lt = -rho * loc.z, pth = -sqrt(sigma) * loc.y;
+            K.l = lt * st;
+            K.e = lapse + omega * K.l;
+            K.q = pth * pth + ct * ct * (lt * lt - a * a * K.e * K.e);
+            float u0 = 1.0 / r;
+            y = KS(u0, -u0 * u0 * loc.x * sqrt(sigma * delta), uEr, -(pth * uEth + lt * uEph));
+        }
+        K.a2 = a * a;
+        K.a2e2 = K.a2 * K.e * K.e;
+        K.c = a * (a * K.e - K.l);
+        K.k = K.q + (K.l - a * K.e) * (K.l - a * K.e);
+        h = traceKerr(K, y);
+        if (h.hit == HIT_DISK)
+            g = diskRedshift(h.r, K.e, K.l, K.k, 1.0, !h.outgoing);
+    }
+    vec3 rgb = vec3(0.0);
+    if (h.hit == HIT_DISK && g > 0.0)
+        rgb = uXyzToAp1 * blackbodyXyz(g * diskTemperature(h.r));
+    vec3 disp = look(rgb);
+    if (uSnapshot == 1) {
+        oBeauty = vec4(rgb, float(h.hit));
+        oData = vec4(float(h.order), h.hit == HIT_DISK ? h.r : 0.0, h.hit == HIT_DISK ? g : 0.0,
+                     1.0);
+        oLook = vec4(disp, 1.0);
+    } else {
+        oBeauty = vec4(uLook == 1 ? disp : rgb, 1.0);
+        oData = vec4(0.0);
+        oLook = vec4(0.0);
+    }
+}
