@@ -206,7 +206,11 @@
         f1('uRcam', S.camera.distance);
         f1('uHalfW', c.halfW);
         f1('uHalfH', c.halfH);
-        f1('uThetaO', c.th);
+        f1('uSinTh', Math.sin(c.th));
+        f1('uCosTh', Math.cos(c.th));
+        const nt = ntRoots(S.spin);
+        v3('uNtX', nt.x);
+        v3('uNtC', nt.c);
         v3('uFwd', c.fwd); v3('uRight', c.right); v3('uUp', c.up);
         v3('uEr', c.er); v3('uEth', c.eth); v3('uEph', c.eph);
         f1('uSpin', S.spin);
@@ -231,6 +235,19 @@
         gl.activeTexture(gl.TEXTURE1);
         gl.bindTexture(gl.TEXTURE_3D, texLut);
         gl.bindVertexArray(vao);
+    }
+
+    // umb_flux_novikov_thorne's roots of x^3 - 3x + 2a and their coefficients (0: dropped)
+    function ntRoots(a) {
+        const th = Math.acos(Math.max(-1, Math.min(1, a)));
+        const x = [2 * Math.cos((th - Math.PI) / 3), 2 * Math.cos((th + Math.PI) / 3), -2 * Math.cos(th / 3)];
+        const c = [0, 0, 0];
+        for (let i = 0; i < 3; i++) {
+            const xj = x[(i + 1) % 3], xk = x[(i + 2) % 3], num = 3 * (x[i] - a) * (x[i] - a);
+            if (num === 0 || Math.abs(x[i] - xj) < 1e-12 || Math.abs(x[i] - xk) < 1e-12) continue;
+            c[i] = num / (x[i] * (x[i] - xj) * (x[i] - xk));
+        }
+        return { x, c };
     }
 
     let maxOrder = 3;

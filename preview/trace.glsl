@@ -24,13 +24,14 @@ uniform vec2 uRes;            // pixels of the image being rendered
 uniform int uSnapshot;        // 1: write the data targets; 0: the display colour
 // camera (camera.c): view frame with roll, spherical frame at azimuth 0
 uniform int uDistant;
-uniform float uRcam, uHalfW, uHalfH, uThetaO;
+uniform float uRcam, uHalfW, uHalfH, uSinTh, uCosTh; // sin, cos of theta_o from the page
 uniform vec3 uFwd, uRight, uUp, uEr, uEth, uEph;
 // spacetime
 uniform float uSpin, uRplus, uRminus;
 // disk (disk.c, umb_disk)
 uniform int uDisk, uProfile;  // profile: 0 Novikov-Thorne, 1 Shakura-Sunyaev
 uniform float uRin, uRout, uRisco, uRzero, uLnFmax, uTpeak, uEisco, uLisco;
+uniform vec3 uNtX, uNtC;       // Novikov-Thorne: roots and coefficients (umb_flux_novikov_thorne)
 uniform int uMaxOrder;        // crossings followed before a ray is given up as dark
 // colour
 uniform sampler2D uXyz;       // row 0: ln X, ln Y, ln Z at ln T nodes; row 1: their d/d ln T
@@ -59,25 +60,18 @@ struct Hit {
 };
 
 // ---- Novikov-Thorne / Shakura-Sunyaev flux (umb_flux_novikov_thorne, umb_disk_flux) ----
+// The roots x_i of x^3 - 3x + 2a = 0 and their coefficients c_i (0 for a dropped term) come
+// from the page in double precision: GLSL's trigonometric functions may be far less accurate
+// than float (SwiftShader's sin is off by 1.6e-4 at 75 degrees).
 float fluxNT(float a, float r0, float r)
 {
     if (!(r > r0))
         return 0.0;
     float x = sqrt(r), x0 = sqrt(r0);
-    float th = acos(clamp(a, -1.0, 1.0));
-    float xi[3];
-    xi[0] = 2.0 * cos((th - PI) / 3.0);
-    xi[1] = 2.0 * cos((th + PI) / 3.0);
-    xi[2] = -2.0 * cos(th / 3.0);
     float br = x - x0 - 1.5 * a * log(x / x0);
-    for (int i = 0; i < 3; i++) {
-        float xj = xi[(i + 1) % 3], xk = xi[(i + 2) % 3];
-        float num = 3.0 * (xi[i] - a) * (xi[i] - a);
-        if (num == 0.0 || abs(xi[i] - xj) < 1e-6 || abs(xi[i] - xk) < 1e-6)
-            continue;
-        float c = num / (xi[i] * (xi[i] - xj) * (xi[i] - xk));
-        br -= c * log((x - xi[i]) / (x0 - xi[i]));
-    }
+    for (int i = 0; i < 3; i++)
+        if (uNtC[i] != 0.0)
+            br -= uNtC[i] * log((x - uNtX[i]) / (x0 - uNtX[i]));
     return 3.0 / (8.0 * PI) * br / (x * x * x * x * (x * x * x - 3.0 * x + 2.0 * a));
 }
 
@@ -369,7 +363,7 @@ void main()
             }
         }
     } else {
-        float a = uSpin, st = sin(uThetaO), ct = cos(uThetaO);
+        float a = uSpin, st = uSinTh, ct = uCosTh;
         KC K;
         KS y;
         K.a = a;

@@ -272,7 +272,7 @@ static int write_data(buf *b, const umb_scene *sc, const char *name, int snapsho
     buf_str(b, "\"name\": ");
     buf_json_string(b, name);
     buf_printf(b, ",\n\"snapshot\": %s,\n\"step\": %.17g,\n", snapshot ? "true" : "false",
-               TRACE_STEP);
+               getenv("UMBRA_PREVIEW_STEP") ? atof(getenv("UMBRA_PREVIEW_STEP")) : TRACE_STEP);
     const char *model = sc->camera.model == UMB_CAMERA_DISTANT ? "distant" : "pinhole";
     buf_printf(b,
                "\"scene\": {\"spin\": %.17g, \"camera\": {\"model\": \"%s\", \"distance\": %.17g, "

@@ -13,7 +13,8 @@
  *     brightest disk pixel is compared against that floor instead);
  *   - an order mismatch (both on the disk) only where the renderer's order changes within one
  *     pixel.
- * Prints the measured figures on one line; exits 1 when a requirement fails.
+ * Prints the measured figures on one line (and each failing pixel with PREVIEW_COMPARE_VERBOSE
+ * set); exits 1 when a requirement fails.
  */
 #include <math.h>
 #include <stdio.h>
@@ -73,6 +74,7 @@ int main(int argc, char **argv)
         if (!(ca[k] = need(&a, names[k], argv[1])) || !(cb[k] = need(&b, names[k], argv[2])))
             return 2;
     const int W = a.width, H = a.height;
+    const int verbose = getenv("PREVIEW_COMPARE_VERBOSE") != NULL; /* each failing pixel */
     const size_t n = (size_t)W * H;
     double peak = 0.0;
     for (size_t i = 0; i < n; i++)
@@ -109,6 +111,9 @@ int main(int argc, char **argv)
             dr_max = fmax(dr_max, dr);
             dg_max = fmax(dg_max, dg);
             db_max = fmax(db_max, db);
+            if (verbose && (!(dr <= RHIT_TOL) || !(dg <= G_TOL) || !(db <= BEAUTY_TOL)))
+                printf("  pixel %d,%d order %g: rhit %.6g / %.6g, g %.6g / %.6g, beauty %.3g%%\n",
+                       x, y, ca[1][i], ca[2][i], cb[2][i], ca[3][i], cb[3][i], 100.0 * db);
             rhit_bad += !(dr <= RHIT_TOL);
             g_bad += !(dg <= G_TOL);
             beauty_bad += !(db <= BEAUTY_TOL);
