@@ -177,21 +177,21 @@
         gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, gl.NEAREST);
         gl.texImage2D(gl.TEXTURE_2D, 0, gl.RGBA32F, U.colour.nodes, 2, 0, gl.RGBA, gl.FLOAT,
                       colourTable);
-        // the look: RGB16F is filterable, so the hardware does the trilinear interpolation
+        // the look: RGB32F, interpolated in the shader
         const N = U.lut.size;
         const raw = new Uint16Array(b64bytes(U.lut.data).buffer);
         const lut = new Float32Array(raw.length);
         for (let i = 0; i < raw.length; i++)
-            lut[i] = raw[i] / 65535;
+            lut[i] = U.lut.lo + (U.lut.hi - U.lut.lo) * raw[i] / 65535;
         texLut = gl.createTexture();
         gl.activeTexture(gl.TEXTURE1);
         gl.bindTexture(gl.TEXTURE_3D, texLut);
-        gl.texParameteri(gl.TEXTURE_3D, gl.TEXTURE_MIN_FILTER, gl.LINEAR);
-        gl.texParameteri(gl.TEXTURE_3D, gl.TEXTURE_MAG_FILTER, gl.LINEAR);
+        gl.texParameteri(gl.TEXTURE_3D, gl.TEXTURE_MIN_FILTER, gl.NEAREST);
+        gl.texParameteri(gl.TEXTURE_3D, gl.TEXTURE_MAG_FILTER, gl.NEAREST);
         for (const p of [gl.TEXTURE_WRAP_S, gl.TEXTURE_WRAP_T, gl.TEXTURE_WRAP_R])
             gl.texParameteri(gl.TEXTURE_3D, p, gl.CLAMP_TO_EDGE);
         gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
-        gl.texImage3D(gl.TEXTURE_3D, 0, gl.RGB16F, N, N, N, 0, gl.RGB, gl.FLOAT, lut);
+        gl.texImage3D(gl.TEXTURE_3D, 0, gl.RGB32F, N, N, N, 0, gl.RGB, gl.FLOAT, lut);
     }
 
     function setUniforms(W, H, snapshot) {
@@ -306,7 +306,7 @@
     let msAvg = 0;
     const statusEl = document.getElementById('status');
 
-    function draw() {
+    let draw = function () {
         const touch = matchMedia('(pointer: coarse)').matches;
         const dpr = UmbraWatchdog.devicePixelRatio(window.devicePixelRatio, touch) * wd.scale;
         const W = Math.max(1, Math.round(canvas.clientWidth * dpr));
@@ -323,7 +323,7 @@
                                msAvg.toFixed(1) + ' ms/frame' +
                                '\nr_in ' + D.r_in.toFixed(3) + ' M, r+ ' + D.r_plus.toFixed(3) +
                                ' M, exposure ' + D.exposure.toFixed(2) + ' stops';
-    }
+    };
 
     function frame(now) {
         raf = 0;
@@ -336,7 +336,8 @@
             wd = UmbraWatchdog.tick(wd, now);
             if (prev !== null)
                 msAvg = msAvg ? 0.9 * msAvg + 0.1 * (now - prev) : now - prev;
-            S.time += prev !== null ? (now - prev) / 1000 : 0;
+            if (S.animated && prev !== null)
+                S.time += (now - prev) / 1000;
         } else {
             wd = UmbraWatchdog.pause(wd);
         }
@@ -525,6 +526,43 @@
         window.addEventListener('resize', () => { dirty = true; schedule(); });
     }
 
+    // #selftest (tests/preview): changes controls, loses and restores the WebGL context, and
+    // reports what it saw plus the exported scene in the DOM.
+    function selftest() {
+        const out = document.getElementById('umbra-selftest');
+        let frames = 0;
+        const after = (n, fn) => {
+            const f = () => { if (--n <= 0) fn(); else requestAnimationFrame(f); };
+            requestAnimationFrame(f);
+        };
+        const origDraw = draw;
+        draw = function () { frames++; origDraw(); };
+        after(3, () => {
+            S.spin = 0.5;
+            S.camera.inclination = 60;
+            S.camera.distance = 30;
+            S.disk.temperature = 10000;
+            changed();
+            after(2, () => {
+                const ext = gl.getExtension('WEBGL_lose_context');
+                canvas.addEventListener('webglcontextlost', () => setTimeout(() => ext.restoreContext(), 10),
+                                        { once: true });
+                ext.loseContext();
+                const wait = () => {
+                    if (!window.umbraRestored)
+                        return setTimeout(wait, 20);
+                    const before = frames;
+                    after(3, () => {
+                        out.textContent = 'selftest frames=' + frames + ' after_restore=' + (frames - before) +
+                                          ' restored=' + window.umbraRestored + ' scale=' + wd.scale +
+                                          ' lost=' + gl.isContextLost() + '\n' + exportYaml();
+                    });
+                };
+                wait();
+            });
+        });
+    }
+
     try {
         if (U.snapshot) {
             document.body.className = 'snapshot';
@@ -537,6 +575,8 @@
             syncControls();
             wire();
             schedule();
+            if (location.hash === '#selftest')
+                selftest();
         }
     } catch (e) {
         reportError(e.message);

@@ -318,8 +318,18 @@ vec3 look(vec3 rgb)
                                 : (log2(x) + 9.72) / 17.52;
     }
     cct = clamp(cct, 0.0, 1.0);
-    vec3 c = (cct * (uLutSize - 1.0) + 0.5) / uLutSize;
-    return texture(uLut, c).rgb;
+    // trilinear in float32 (texelFetch: hardware filtering weights may have 8 bits only)
+    vec3 x = cct * (uLutSize - 1.0);
+    ivec3 i0 = min(ivec3(floor(x)), ivec3(int(uLutSize) - 2));
+    vec3 f = x - vec3(i0);
+    vec3 c00 = mix(texelFetch(uLut, i0, 0).rgb, texelFetch(uLut, i0 + ivec3(1, 0, 0), 0).rgb, f.x);
+    vec3 c10 = mix(texelFetch(uLut, i0 + ivec3(0, 1, 0), 0).rgb,
+                   texelFetch(uLut, i0 + ivec3(1, 1, 0), 0).rgb, f.x);
+    vec3 c01 = mix(texelFetch(uLut, i0 + ivec3(0, 0, 1), 0).rgb,
+                   texelFetch(uLut, i0 + ivec3(1, 0, 1), 0).rgb, f.x);
+    vec3 c11 = mix(texelFetch(uLut, i0 + ivec3(0, 1, 1), 0).rgb,
+                   texelFetch(uLut, i0 + ivec3(1, 1, 1), 0).rgb, f.x);
+    return clamp(mix(mix(c00, c10, f.y), mix(c01, c11, f.y), f.z), 0.0, 1.0);
 }
 
 void main()

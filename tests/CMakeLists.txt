@@ -74,3 +74,6 @@ endif()
 
 set_tests_properties(test_elliptic test_kerr_exact PROPERTIES LABELS "kerr;unit")
 set_tests_properties(test_kerr_analytic_render PROPERTIES LABELS "kerr;unit")
+
+# The live preview (umbra-preview, docs/preview.md): label preview.
+add_subdirectory(preview)

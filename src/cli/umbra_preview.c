@@ -202,7 +202,12 @@ static char *read_file(const char *path, size_t *len, char *err, size_t errlen)
     return b.s;
 }
 
-/* The baked look (iridas .cube, ociobakelut): N^3 RGB triples, red fastest, as 16-bit unorm. */
+/* The baked look (iridas .cube, ociobakelut): N^3 RGB triples, red fastest, as 16-bit codes of
+ * [LUT_LO, LUT_HI]. The values are kept unclipped (the transform gives a saturated red a
+ * negative blue): the display clips after the interpolation, as umbra-tonemap clips its result;
+ * clipping the nodes first moves such colours by up to 2 code values. */
+#define LUT_LO (-1.0f)
+#define LUT_HI 2.0f
 static int read_cube(const char *path, buf *out, int *size, char *err, size_t errlen)
 {
     char *text = read_file(path, NULL, err, errlen);
@@ -228,8 +233,8 @@ static int read_cube(const char *path, buf *out, int *size, char *err, size_t er
             continue;
         const float c[3] = {r, g, b};
         for (int k = 0; k < 3 && count < need; k++) {
-            const float x = c[k] < 0.0f ? 0.0f : (c[k] > 1.0f ? 1.0f : c[k]);
-            v[count++] = (uint16_t)lrintf(x * 65535.0f);
+            const float x = c[k] < LUT_LO ? LUT_LO : (c[k] > LUT_HI ? LUT_HI : c[k]);
+            v[count++] = (uint16_t)lrintf((x - LUT_LO) / (LUT_HI - LUT_LO) * 65535.0f);
         }
     }
     if (v && count == need) {
@@ -287,9 +292,14 @@ static int write_data(buf *b, const umb_scene *sc, const char *name, int snapsho
                sc->disk.enabled ? "true" : "false", sc->disk.inner_is_isco ? "true" : "false",
                sc->disk.inner, sc->disk.outer, sc->disk.temperature,
                profile_name(sc->disk.profile));
-    buf_printf(b, "  \"exposure_auto\": %s, \"exposure\": %.17g, \"time\": %.17g},\n",
+    /* time changes the picture only through the turbulence and the sky's drift */
+    buf_printf(b,
+               "  \"exposure_auto\": %s, \"exposure\": %.17g, \"time\": %.17g, "
+               "\"animated\": %s},\n",
                sc->output.exposure_auto ? "true" : "false", sc->output.exposure,
-               sc->animation.time);
+               sc->animation.time,
+               (sc->disk.enabled && sc->disk.turbulence) || sc->sky.drift != 0.0 ? "true"
+                                                                                 : "false");
     buf_printf(b,
                "\"derived\": {\"r_plus\": %.17g, \"r_minus\": %.17g, \"r_in\": %.17g, "
                "\"r_isco\": %.17g, \"r_zero\": %.17g, \"ln_f_max\": %.17g, \"e_isco\": %.17g, "
@@ -338,7 +348,7 @@ static int write_data(buf *b, const umb_scene *sc, const char *name, int snapsho
     int size = 0;
     if (read_cube(lut_path, b, &size, err, errlen) != 0)
         return -1;
-    buf_printf(b, "\", \"size\": %d},\n", size);
+    buf_printf(b, "\", \"size\": %d, \"lo\": %g, \"hi\": %g},\n", size, LUT_LO, LUT_HI);
     char *yaml = umb_scene_to_yaml(sc);
     buf_str(b, "\"yaml\": ");
     buf_json_string(b, yaml ? yaml : "");

@@ -13,6 +13,11 @@
  *     brightest disk pixel is compared against that floor instead);
  *   - an order mismatch (both on the disk) only where the renderer's order changes within one
  *     pixel.
+ *   preview_compare --look PREVIEW.exr DISPLAY.exr
+ *
+ * The look: the preview's look.R,G,B (its baked LUT applied to its own R,G,B) within 2 code
+ * values (of 255) of DISPLAY.exr's R,G,B, umbra-tonemap's PNG of the same EXR read back as
+ * floats (oiiotool PNG -> float EXR: code / 255 exactly).
  * Prints the measured figures on one line (and each failing pixel with PREVIEW_COMPARE_VERBOSE
  * set); exits 1 when a requirement fails.
  */
@@ -49,10 +54,54 @@ static int near_value(const float *ch, int W, int H, int x, int y, float v)
     return 0;
 }
 
+#define LOOK_TOL 2.0 /* code values of 255 */
+
+static int compare_look(const char *prev, const char *disp)
+{
+    umb_exr_image a, b;
+    char err[512];
+    if (umb_exr_read(prev, 0, &a, err, sizeof err) != 0 ||
+        umb_exr_read(disp, 0, &b, err, sizeof err) != 0) {
+        fprintf(stderr, "preview_compare: %s\n", err);
+        return 2;
+    }
+    if (a.width != b.width || a.height != b.height) {
+        fprintf(stderr, "preview_compare: sizes differ\n");
+        return 2;
+    }
+    const char *la[3] = {"look.R", "look.G", "look.B"}, *lb[3] = {"R", "G", "B"};
+    const size_t n = (size_t)a.width * a.height;
+    double worst = 0.0, sum = 0.0;
+    long over = 0;
+    for (int c = 0; c < 3; c++) {
+        const float *x = need(&a, la[c], prev), *y = need(&b, lb[c], disp);
+        if (!x || !y)
+            return 2;
+        for (size_t i = 0; i < n; i++) {
+            const double d = 255.0 * fabs((double)x[i] - y[i]);
+            worst = fmax(worst, d);
+            sum += d;
+            over += !(d <= LOOK_TOL);
+            if (getenv("PREVIEW_COMPARE_VERBOSE") && !(d <= LOOK_TOL))
+                printf("  pixel %zu,%zu %s: %.6g / %.6g\n", i % a.width, i / a.width, lb[c], x[i],
+                       y[i]);
+        }
+    }
+    const int ok = over == 0;
+    printf("%s: look vs umbra-tonemap: max %.3f code values, mean %.3f, %ld over %.0f\n",
+           ok ? "PASS" : "FAIL", worst, sum / (3.0 * n), over, LOOK_TOL);
+    umb_exr_image_free(&a);
+    umb_exr_image_free(&b);
+    return ok ? 0 : 1;
+}
+
 int main(int argc, char **argv)
 {
+    if (argc == 4 && !strcmp(argv[1], "--look"))
+        return compare_look(argv[2], argv[3]);
     if (argc != 3) {
-        fprintf(stderr, "usage: preview_compare RENDER.exr PREVIEW.exr\n");
+        fprintf(stderr, "usage: preview_compare RENDER.exr PREVIEW.exr\n"
+                        "       preview_compare --look PREVIEW.exr DISPLAY.exr\n");
         return 2;
     }
     umb_exr_image a, b;
