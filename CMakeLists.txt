@@ -95,6 +95,11 @@ target_link_libraries(umbra-preview PRIVATE umbra_core)
 target_compile_definitions(umbra-preview PRIVATE
   UMBRA_PREVIEW_SOURCE_DIR="${CMAKE_SOURCE_DIR}/preview" UMBRA_PREVIEW_LUT="${UMBRA_PREVIEW_LUT}")
 add_dependencies(umbra-preview umbra_preview_lut)
+# `cmake --build build --target bench-preview`: the preview's ms per frame in headless chromium
+add_custom_target(bench-preview
+  COMMAND bash ${CMAKE_SOURCE_DIR}/bench/preview_bench.sh $<TARGET_FILE:umbra-preview>
+          ${CMAKE_SOURCE_DIR}
+  DEPENDS umbra-preview USES_TERMINAL)
 
 include(GNUInstallDirs)
 install(TARGETS umbra-render umbra-plate RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

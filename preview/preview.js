@@ -256,6 +256,15 @@
     // ---- snapshot: one ray per pixel centre at the scene's resolution, float targets ----
     function snapshot() {
         const W = S.image.width, H = S.image.height;
+        const t0 = performance.now();
+        const out = renderFloat(W, H);
+        const ms = performance.now() - t0;
+        document.getElementById('umbra-snapshot').textContent =
+            W + ' ' + H + ' ' + ms.toFixed(1) + '\n' + bytesB64(new Uint8Array(out.buffer));
+    }
+
+    // The three data targets at W x H as 12 floats a pixel (bottom row first).
+    function renderFloat(W, H) {
         if (!gl.getExtension('EXT_color_buffer_float'))
             throw new Error('EXT_color_buffer_float is not available');
         const fb = gl.createFramebuffer();
@@ -274,7 +283,6 @@
         setUniforms(W, H, true);
         gl.viewport(0, 0, W, H);
         gl.enable(gl.SCISSOR_TEST);
-        const t0 = performance.now();
         // strips keep each draw short (a GPU watchdog may end a long one)
         const STRIP = 32;
         for (let y = 0; y < H; y += STRIP) {
@@ -292,12 +300,46 @@
                 for (let c = 0; c < 4; c++)
                     out[12 * i + 4 * k + c] = buf[4 * i + c];
         }
-        const ms = performance.now() - t0;
         const err = gl.getError();
         if (err !== gl.NO_ERROR)
             reportError('webgl error 0x' + err.toString(16));
-        document.getElementById('umbra-snapshot').textContent =
-            W + ' ' + H + ' ' + ms.toFixed(1) + '\n' + bytesB64(new Uint8Array(out.buffer));
+        gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+        gl.deleteFramebuffer(fb);
+        for (const t of texs)
+            gl.deleteTexture(t);
+        return out;
+    }
+
+    // #bench (bench/preview_bench.sh): ms per display frame at 1280x720 (the look applied,
+    // image orders 0..3 as the interactive default), and the mean RK4 steps per pixel.
+    function bench() {
+        const W = 1280, H = 720, N = 3;
+        const rb = gl.createRenderbuffer();
+        gl.bindRenderbuffer(gl.RENDERBUFFER, rb);
+        gl.renderbufferStorage(gl.RENDERBUFFER, gl.RGBA8, W, H);
+        const fb = gl.createFramebuffer();
+        gl.bindFramebuffer(gl.FRAMEBUFFER, fb);
+        gl.framebufferRenderbuffer(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, gl.RENDERBUFFER, rb);
+        setUniforms(W, H, false);
+        gl.viewport(0, 0, W, H);
+        const px = new Uint8Array(4);
+        const times = [];
+        for (let i = 0; i <= N; i++) {
+            const t0 = performance.now();
+            gl.drawArrays(gl.TRIANGLES, 0, 3);
+            gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, px); // waits for the frame
+            if (i > 0)
+                times.push(performance.now() - t0);
+        }
+        times.sort((a, b) => a - b);
+        gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+        const data = renderFloat(W, H);
+        let steps = 0;
+        for (let i = 0; i < W * H; i++)
+            steps += data[12 * i + 7];
+        document.getElementById('umbra-bench').textContent =
+            'ms_per_frame ' + times[times.length >> 1].toFixed(1) + ' steps_per_pixel ' +
+            (steps / (W * H)).toFixed(1) + ' spin ' + S.spin + ' size ' + W + 'x' + H;
     }
 
     // ---- interactive ----
@@ -529,37 +571,35 @@
     // #selftest (tests/preview): changes controls, loses and restores the WebGL context, and
     // reports what it saw plus the exported scene in the DOM.
     function selftest() {
+        // timers, not animation frames: headless chromium's virtual time runs timers reliably
         const out = document.getElementById('umbra-selftest');
         let frames = 0;
-        const after = (n, fn) => {
-            const f = () => { if (--n <= 0) fn(); else requestAnimationFrame(f); };
-            requestAnimationFrame(f);
-        };
         const origDraw = draw;
         draw = function () { frames++; origDraw(); };
-        after(3, () => {
+        const later = (fn) => setTimeout(fn, 50);
+        later(() => {
+            draw();
             S.spin = 0.5;
             S.camera.inclination = 60;
             S.camera.distance = 30;
             S.disk.temperature = 10000;
             changed();
-            after(2, () => {
-                const ext = gl.getExtension('WEBGL_lose_context');
-                canvas.addEventListener('webglcontextlost', () => setTimeout(() => ext.restoreContext(), 10),
-                                        { once: true });
-                ext.loseContext();
-                const wait = () => {
-                    if (!window.umbraRestored)
-                        return setTimeout(wait, 20);
-                    const before = frames;
-                    after(3, () => {
-                        out.textContent = 'selftest frames=' + frames + ' after_restore=' + (frames - before) +
-                                          ' restored=' + window.umbraRestored + ' scale=' + wd.scale +
-                                          ' lost=' + gl.isContextLost() + '\n' + exportYaml();
-                    });
-                };
-                wait();
-            });
+            draw();
+            const ext = gl.getExtension('WEBGL_lose_context');
+            canvas.addEventListener('webglcontextlost', () => later(() => ext.restoreContext()),
+                                    { once: true });
+            ext.loseContext();
+            const wait = () => {
+                if (!window.umbraRestored)
+                    return later(wait);
+                const before = frames;
+                draw();
+                out.textContent = 'selftest frames=' + frames + ' after_restore=' + (frames - before) +
+                                  ' restored=' + window.umbraRestored + ' scale=' + wd.scale +
+                                  ' lost=' + gl.isContextLost() + ' error=0x' + gl.getError().toString(16) +
+                                  '\n' + exportYaml();
+            };
+            later(wait);
         });
     }
 
@@ -571,6 +611,10 @@
             snapshot();
         } else {
             initGL();
+            if (location.hash === '#bench') {
+                bench();
+                return;
+            }
             buildControls();
             syncControls();
             wire();

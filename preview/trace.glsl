@@ -45,7 +45,7 @@ uniform int uLook;            // 1: apply the LUT (display); 0: linear (snapshot
 uniform float uStep;          // angular step of the tracers, rad
 
 layout(location = 0) out vec4 oBeauty;   // R, G, B (ACEScg), physics.hit
-layout(location = 1) out vec4 oData;     // physics.order, physics.rhit, physics.redshift, 1
+layout(location = 1) out vec4 oData;     // physics.order, physics.rhit, physics.redshift, steps
 layout(location = 2) out vec4 oLook;     // the display colour (snapshot: the look's check)
 
 const float PI = 3.14159265358979;
@@ -57,6 +57,7 @@ struct Hit {
     int order;
     float r;          // r of the disk hit
     bool outgoing;    // backward ray moving outward at the hit
+    int steps;        // RK4 steps taken (the bench's cost per pixel)
 };
 
 // ---- Novikov-Thorne / Shakura-Sunyaev flux (umb_flux_novikov_thorne, umb_disk_flux) ----
@@ -137,7 +138,7 @@ vec2 binetRk4(vec2 y, float h)
 // at u = 1/2; a crossing k (phi_1 + k pi) inside [r_in, r_out] is a disk hit of order k.
 Hit traceSchwarzschild(vec3 ex, vec3 ey, float u0, float w0)
 {
-    Hit res = Hit(HIT_UNRESOLVED, 0, 0.0, false);
+    Hit res = Hit(HIT_UNRESOLVED, 0, 0.0, false, 0);
     float phiC = -1.0;
     if (ex.z != 0.0 || ey.z != 0.0) {
         phiC = mod(atan(ey.z, ex.z) + 0.5 * PI, PI);
@@ -152,6 +153,7 @@ Hit traceSchwarzschild(vec3 ex, vec3 ey, float u0, float w0)
         if (cross)
             h = phiC - phi;
         vec2 y1 = binetRk4(y, h);
+        res.steps++;
         if (y1.x >= 0.5) {
             res.hit = HIT_HORIZON;
             return res;
@@ -227,7 +229,7 @@ KS kerrRk4(KC K, KS y, float h)
 
 Hit traceKerr(KC K, KS y)
 {
-    Hit res = Hit(HIT_UNRESOLVED, 0, 0.0, false);
+    Hit res = Hit(HIT_UNRESOLVED, 0, 0.0, false, 0);
     // capture at r+ (1 + 1e-4): far below a pixel, above float round-off of u
     float uCap = 1.0 / (uRplus * (1.0 + 1e-4));
     int zs = y.n.z > 0.0 ? 1 : (y.n.z < 0.0 ? -1 : (y.dn.z > 0.0 ? 1 : (y.dn.z < 0.0 ? -1 : 0)));
@@ -239,6 +241,7 @@ Hit traceKerr(KC K, KS y)
         // near the hole the potential's terms grow like K u^2: the step follows r
         float h = hBase * clamp(0.25 / max(y.u, 1e-6), 0.25, 1.0);
         KS y1 = kerrRk4(K, y, h);
+        res.steps++;
         if (zs != 0 && float(zs) * y1.n.z < 0.0) {
             // Newton on the step length from the linear estimate, each iterate one step from y
             float s = h * y.n.z / (y.n.z - y1.n.z);
@@ -251,6 +254,7 @@ Hit traceKerr(KC K, KS y)
                     break;
                 s += ds;
                 ys = kerrRk4(K, y, s);
+                res.steps++;
             }
             if (ys.u >= uCap) {
                 res.hit = HIT_HORIZON;
@@ -363,7 +367,7 @@ void main()
         }
         float tn = length(t);
         if (!(tn > 1e-30)) {
-            h = Hit(inward ? HIT_HORIZON : HIT_SKY, 0, 0.0, false);
+            h = Hit(inward ? HIT_HORIZON : HIT_SKY, 0, 0.0, false, 0);
         } else {
             vec3 ey = t / tn;
             h = traceSchwarzschild(ex, ey, u0, w0);
@@ -416,7 +420,7 @@ void main()
     if (uSnapshot == 1) {
         oBeauty = vec4(rgb, float(h.hit));
         oData = vec4(float(h.order), h.hit == HIT_DISK ? h.r : 0.0, h.hit == HIT_DISK ? g : 0.0,
-                     1.0);
+                     float(h.steps));
         oLook = vec4(disp, 1.0);
     } else {
         oBeauty = vec4(uLook == 1 ? disp : rgb, 1.0);

@@ -16,9 +16,9 @@ const UmbraWatchdog = (function () {
         return { scale: MAX_SCALE, fast: 0, last: null };
     }
 
-    // Scale steps are kept on the 0.05 grid so that repeated steps do not drift.
+    // Scale steps are kept on the 0.05 grid (as twentieths) so that repeated steps do not drift.
     function snap(x) {
-        return Math.round(x / STEP) * STEP;
+        return Math.round(x * 20) / 20;
     }
 
     // One frame of duration ms: returns the new state (the input is not changed).
