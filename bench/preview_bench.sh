@@ -13,5 +13,5 @@ for scene in default gargantua; do
     --use-angle=swiftshader --enable-unsafe-swiftshader --user-data-dir="$T/profile" \
     --disable-gpu-watchdog --dump-dom "file://$T/$scene.html#bench" 2> /dev/null)
   res=$(sed -n 's/.*<pre id="umbra-bench" class="data">\([^<]*\)<\/pre>.*/\1/p' <<< "$out")
-  echo "$scene: ${res:-no result (see the page's umbra-errors)}"
+  echo "$scene: ${res:-no result: see the umbra-errors element of the page}"
 done

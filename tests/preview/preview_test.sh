@@ -35,6 +35,11 @@ dom() {
     --virtual-time-budget=20000 --dump-dom "$1" 2> "$T/chromium.log"
 }
 
+# element ID: the text of <pre id="ID"> in the DOM on stdin
+element() {
+  perl -0ne 'print $1 if /<pre id="'"$1"'"[^>]*>(.*?)<\/pre>/s'
+}
+
 # both NAME SCENE ARGS...: the renderer's and the preview's EXR of one scene
 both() {
   local name=$1 scene=$2
@@ -68,7 +73,7 @@ look)
 watchdog)
   need_browser
   out=$(dom "file://$UMBRA_SOURCE_DIR/tests/preview/watchdog_test.html")
-  res=$(sed -n '/<pre id="result">/,/<\/pre>/p' <<< "$out" | sed 's/<[^>]*>//g')
+  res=$(element result <<< "$out")
   echo "$res"
   [[ $res == PASS* ]] || die "watchdog"
   ;;
@@ -77,9 +82,9 @@ page)
   "$UMBRA_PREVIEW" "$UMBRA_SOURCE_DIR/config/scenes/default.yaml" "${SMALL[@]}" \
     -o "$T/page.html" --no-open > /dev/null || die "umbra-preview"
   out=$(dom "file://$T/page.html#selftest")
-  errs=$(sed -n '/<pre id="umbra-errors"/,/<\/pre>/p' <<< "$out" | sed 's/<[^>]*>//g')
+  errs=$(element umbra-errors <<< "$out")
   [ -z "${errs//[$'\n ']/}" ] || die "the page reported: $errs"
-  self=$(sed -n '/<pre id="umbra-selftest"/,/<\/pre>/p' <<< "$out" | sed 's/<[^>]*>//g')
+  self=$(element umbra-selftest <<< "$out")
   head -1 <<< "$self"
   [[ $self == *"restored=1"* && $self == *"lost=false"* ]] || die "context not restored"
   [[ $self =~ after_restore=([0-9]+) ]] && ((BASH_REMATCH[1] >= 1)) ||
