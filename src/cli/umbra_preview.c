@@ -277,7 +277,7 @@ static int write_data(buf *b, const umb_scene *sc, const char *name, int snapsho
     buf_str(b, "\"name\": ");
     buf_json_string(b, name);
     buf_printf(b, ",\n\"snapshot\": %s,\n\"step\": %.17g,\n", snapshot ? "true" : "false",
-               getenv("UMBRA_PREVIEW_STEP") ? atof(getenv("UMBRA_PREVIEW_STEP")) : TRACE_STEP);
+               TRACE_STEP);
     const char *model = sc->camera.model == UMB_CAMERA_DISTANT ? "distant" : "pinhole";
     buf_printf(b,
                "\"scene\": {\"spin\": %.17g, \"camera\": {\"model\": \"%s\", \"distance\": %.17g, "
@@ -485,9 +485,11 @@ static char *element_text(char *html, const char *id)
     return p;
 }
 
-/* Removes the snapshot's scratch directory (only the files this program put there). */
+/* Removes the snapshot's scratch directory (the page, the browser's log and profile). */
 static void remove_scratch(const char *dir)
 {
+    if (strchr(dir, '\''))
+        return;
     char cmd[PATH_MAX + 32];
     snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir); /* mkdtemp's name: no quote in it */
     if (system(cmd) != 0)
@@ -502,6 +504,12 @@ static char *run_browser(const char *page, const char *dir, char *err, size_t er
         snprintf(err, errlen,
                  "no chromium found (PATH, or UMBRA_CHROMIUM): the snapshot needs headless "
                  "chromium (Debian: apt-get install chromium; tools/install-deps.sh)");
+        return NULL;
+    }
+    if (strchr(exe, '\'')) { /* quoted in a shell command */
+        char e[512];
+        snprintf(err, errlen, "cannot run a browser whose path has a quote: %s",
+                 umb_escape(e, sizeof e, exe, (size_t)-1));
         return NULL;
     }
     char cmd[4 * PATH_MAX];
@@ -590,12 +598,52 @@ static int write_snapshot(const char *out, const umb_scene *sc, const float *px,
     return rc;
 }
 
+/* The snapshot's floats out of the dumped DOM: checks the page's error element first (it
+ * precedes the snapshot in page.html). Returns a malloc'ed W x H x 12 array, or NULL with err. */
+static float *parse_snapshot(char *dom, const umb_scene *sc, double *ms, char *err, size_t errlen)
+{
+    char *e = strstr(dom, "<pre id=\"umbra-errors\"");
+    char *s = strstr(dom, "<pre id=\"umbra-snapshot\"");
+    char *stext = s ? element_text(s, "umbra-snapshot") : NULL;
+    char *etext = e && (!s || e < s) ? element_text(e, "umbra-errors") : NULL;
+    if (etext && etext[strspn(etext, " \n")]) {
+        etext[strcspn(etext, "\n")] = '\0';
+        char esc[400];
+        snprintf(err, errlen, "the page reported an error: %s",
+                 umb_escape(esc, sizeof esc, etext, (size_t)-1));
+        return NULL;
+    }
+    int W = 0, H = 0, used = 0;
+    if (!stext || sscanf(stext, "%d %d %lf%n", &W, &H, ms, &used) != 3 ||
+        W != sc->image.width || H != sc->image.height) {
+        snprintf(err, errlen, "the page gave no snapshot (WebGL2 or EXT_color_buffer_float "
+                              "missing in the browser?)");
+        return NULL;
+    }
+    const size_t bytes = (size_t)W * H * 12 * sizeof(float);
+    float *px = malloc(bytes);
+    if (!px) {
+        snprintf(err, errlen, "out of memory for a %d x %d snapshot", W, H);
+        return NULL;
+    }
+    const long got =
+        base64_decode(stext + used, strlen(stext + used), (unsigned char *)px, bytes);
+    if (got != (long)bytes) {
+        snprintf(err, errlen, "the page's snapshot is truncated (%ld of %zu bytes)", got, bytes);
+        free(px);
+        return NULL;
+    }
+    return px;
+}
+
 static int snapshot(const umb_scene *sc, const char *name, const char *out, int quiet,
                     char *err, size_t errlen)
 {
     if (umb_output_check(out, err, errlen) != 0)
         return -1;
     const char *tmpdir = getenv("TMPDIR");
+    if (tmpdir && strchr(tmpdir, '\''))
+        tmpdir = NULL; /* quoted in the browser's shell command: use /tmp instead */
     char dir[PATH_MAX];
     snprintf(dir, sizeof dir, "%s/umbra-preview.XXXXXX", tmpdir && *tmpdir ? tmpdir : "/tmp");
     if (!mkdtemp(dir)) {
@@ -609,49 +657,16 @@ static int snapshot(const umb_scene *sc, const char *name, const char *out, int 
     char *page = build_page(sc, name, 1, err, errlen);
     char *dom = NULL;
     float *px = NULL;
-    if (!page || write_text(page_path, page, err, errlen) != 0)
+    double ms = 0.0;
+    if (!page || write_text(page_path, page, err, errlen) != 0 ||
+        !(dom = run_browser(page_path, dir, err, errlen)) ||
+        !(px = parse_snapshot(dom, sc, &ms, err, errlen)) ||
+        write_snapshot(out, sc, px, ms, err, errlen) != 0)
         goto done;
-    if (!(dom = run_browser(page_path, dir, err, errlen)))
-        goto done;
-    {
-        /* the errors element precedes the snapshot in page.html: find both before cutting */
-        char *e2 = strstr(dom, "<pre id=\"umbra-errors\"");
-        char *s2 = strstr(dom, "<pre id=\"umbra-snapshot\"");
-        char *stext = s2 ? element_text(s2, "umbra-snapshot") : NULL;
-        char *etext = e2 && (!s2 || e2 < s2) ? element_text(e2, "umbra-errors") : NULL;
-        if (etext && etext[strspn(etext, " \n")]) {
-            etext[strcspn(etext, "\n")] = '\0';
-            snprintf(err, errlen, "the page reported an error: %.300s", etext);
-            goto done;
-        }
-        int W = 0, H = 0;
-        double ms = 0.0;
-        int used = 0;
-        if (!stext || sscanf(stext, "%d %d %lf%n", &W, &H, &ms, &used) != 3 ||
-            W != sc->image.width || H != sc->image.height) {
-            snprintf(err, errlen, "the page gave no snapshot (WebGL2 or EXT_color_buffer_float "
-                                  "missing in the browser?)");
-            goto done;
-        }
-        const size_t bytes = (size_t)W * H * 12 * sizeof(float);
-        px = malloc(bytes);
-        if (!px) {
-            snprintf(err, errlen, "out of memory for a %d x %d snapshot", W, H);
-            goto done;
-        }
-        const long got = base64_decode(stext + used, strlen(stext + used), (unsigned char *)px,
-                                       bytes);
-        if (got != (long)bytes) {
-            snprintf(err, errlen, "the page's snapshot is truncated (%ld of %zu bytes)", got,
-                     bytes);
-            goto done;
-        }
-        if (write_snapshot(out, sc, px, ms, err, errlen) != 0)
-            goto done;
-        if (!quiet)
-            fprintf(stderr, PROG ": %s: %d x %d, %.1f ms in the shader\n", out, W, H, ms);
-        rc = 0;
-    }
+    if (!quiet)
+        fprintf(stderr, PROG ": %s: %d x %d, %.1f ms in the shader\n", out, sc->image.width,
+                sc->image.height, ms);
+    rc = 0;
 done:
     free(px);
     free(dom);
