@@ -1,7 +1,7 @@
 /*
  * umbra_preview.c - the umbra-preview command: a scene in, the live WebGL2 preview page out.
  *
- *   umbra-preview SCENE.yaml [--set key=value ...] [-o PAGE.html] [--no-open]
+ *   umbra-preview SCENE.yaml [--set key=value ...] [-o PAGE.html] [--no-open] [--quiet]
  *   umbra-preview SCENE.yaml [--set key=value ...] --snapshot OUT.exr
  *
  * Writes one self-contained HTML page (preview/page.html with the shader, the scripts and the
@@ -57,13 +57,13 @@
 static void usage(FILE *out)
 {
     fprintf(out,
-            "usage: " PROG " SCENE.yaml [--set key=value ...] [-o PAGE.html] [--no-open]\n"
+            "usage: " PROG " SCENE.yaml [--set key=value ...] [-o PAGE.html] [--no-open] [--quiet]\n"
             "       " PROG " SCENE.yaml [--set key=value ...] --snapshot OUT.exr\n"
             "Writes the live WebGL2 preview of a scene (a self-contained HTML page) and opens it\n"
             "in the system browser; --snapshot renders it once in headless chromium and writes\n"
             "the shader's result as an EXR (R,G,B, physics.hit, physics.order, physics.rhit,\n"
             "physics.redshift, look.R,G,B). Environment: UMBRA_CHROMIUM (the browser binary),\n"
-            "UMBRA_PREVIEW_DIR (the page sources, default the build's).\n");
+            "UMBRA_PREVIEW_DIR (the page's sources, default the source tree's preview/).\n");
 }
 
 /* ---- a growing text buffer ---- */
