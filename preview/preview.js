@@ -137,7 +137,7 @@
 
     // ---- WebGL ----
     const canvas = document.getElementById('canvas');
-    let gl = null, prog = null, vao = null, texXyz = null, texLut = null, loc = {};
+    let gl = null, prog = null, vao = null, texXyz = null, texLut = null, texTurb = null, loc = {};
     const VS = '#version 300 es\nvoid main() { vec2 p = vec2(gl_VertexID == 1 ? 3.0 : -1.0, ' +
                'gl_VertexID == 2 ? 3.0 : -1.0); gl_Position = vec4(p, 0.0, 1.0); }\n';
 
@@ -192,6 +192,18 @@
             gl.texParameteri(gl.TEXTURE_3D, p, gl.CLAMP_TO_EDGE);
         gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
         gl.texImage3D(gl.TEXTURE_3D, 0, gl.RGB32F, N, N, N, 0, gl.RGB, gl.FLOAT, lut);
+        // the renderer's baked turbulence [m, d] (a 1x1 stand-in without it)
+        const T = U.turbulence;
+        texTurb = gl.createTexture();
+        gl.activeTexture(gl.TEXTURE2);
+        gl.bindTexture(gl.TEXTURE_2D, texTurb);
+        gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, gl.NEAREST);
+        gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, gl.NEAREST);
+        if (T)
+            gl.texImage2D(gl.TEXTURE_2D, 0, gl.RG32F, T.width, T.height, 0, gl.RG, gl.FLOAT,
+                          new Float32Array(b64bytes(T.tex).buffer));
+        else
+            gl.texImage2D(gl.TEXTURE_2D, 0, gl.RG32F, 2, 2, 0, gl.RG, gl.FLOAT, new Float32Array(8));
     }
 
     function setUniforms(W, H, snapshot) {
@@ -230,10 +242,24 @@
         f1('uLutSize', U.lut.size);
         i1('uLook', snapshot ? 0 : 1);
         f1('uStep', snapshot ? U.step : stepFor());
+        const T = U.turbulence;
+        i1('uTurb', T && S.disk.turbulence !== false ? 1 : 0);
+        i1('uTurbTex', 2);
+        f1('uTime', S.time);
+        if (T) {
+            f1('uTLnRin', T.ln_r_in); f1('uTRowsPerLn', T.rows_per_ln); f1('uTColsPerRad', T.cols_per_rad);
+            f1('uTInvCycle', T.inv_cycle); f1('uTAdvect', T.advect); f1('uTTheta0', T.theta0);
+            f1('uTPower', T.power); f1('uTLamMax', T.lam_max); f1('uTDust', T.dust);
+            f1('uTRin', T.r_in); f1('uTRout', T.r_out); f1('uTSpin', T.spin);
+            if (loc['uTLnj[0]']) gl.uniform1fv(loc['uTLnj[0]'], T.lnj);
+            if (loc['uTLamw[0]']) gl.uniform1fv(loc['uTLamw[0]'], T.lamw);
+        }
         gl.activeTexture(gl.TEXTURE0);
         gl.bindTexture(gl.TEXTURE_2D, texXyz);
         gl.activeTexture(gl.TEXTURE1);
         gl.bindTexture(gl.TEXTURE_3D, texLut);
+        gl.activeTexture(gl.TEXTURE2);
+        gl.bindTexture(gl.TEXTURE_2D, texTurb);
         gl.bindVertexArray(vao);
     }
 

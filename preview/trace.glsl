@@ -13,6 +13,8 @@
 //               the ISCO, the ISCO-constant plunge inside, Novikov-Thorne or Shakura-Sunyaev flux
 //   colour      a blackbody at g T (I_nu / nu^3 invariant), XYZ from the renderer's own ln-T
 //               table (umb_xyz_lut, cubic Hermite), XYZ -> ACEScg (umb_xyz_to_acescg)
+//   turbulence  umb_turbulence_factor (turbulence.c) on the texture the renderer bakes, read at
+//               the hit's azimuth and emission time (the coordinate time along the ray)
 //   look        ACEScg -> ACEScct -> the 3D LUT baked from ocio/config.ocio's
 //               "sRGB - Display" / "ACES 1.0 - SDR Video" (ociobakelut)
 precision highp float;
@@ -43,6 +45,13 @@ uniform sampler3D uLut;
 uniform float uLutSize;
 uniform int uLook;            // 1: apply the LUT (display); 0: linear (snapshot)
 uniform float uStep;          // angular step of the tracers, rad
+// turbulence (umb_turbulence: its texture [m, d] and the sampler's constants)
+uniform int uTurb;
+uniform sampler2D uTurbTex;
+uniform float uTime;          // scene time, s (1 M of coordinate time per second)
+uniform float uTLnRin, uTRowsPerLn, uTColsPerRad, uTInvCycle, uTAdvect, uTTheta0, uTPower;
+uniform float uTLamMax, uTDust, uTRin, uTRout, uTSpin;
+uniform float uTLnj[65], uTLamw[65];
 
 layout(location = 0) out vec4 oBeauty;   // R, G, B (ACEScg), physics.hit
 layout(location = 1) out vec4 oData;     // physics.order, physics.rhit, physics.redshift, steps
@@ -58,6 +67,8 @@ struct Hit {
     float r;          // r of the disk hit
     bool outgoing;    // backward ray moving outward at the hit
     int steps;        // RK4 steps taken (the bench's cost per pixel)
+    float azimuth;    // Boyer-Lindquist phi of the hit
+    float temit;      // coordinate time of emission relative to reception (pinhole only)
 };
 
 // ---- Novikov-Thorne / Shakura-Sunyaev flux (umb_flux_novikov_thorne, umb_disk_flux) ----
@@ -122,37 +133,47 @@ float diskRedshift(float r, float e, float l, float k, float eobs, bool outgoing
 }
 
 // ---- Schwarzschild: the Binet equation in the orbit plane (geodesic.h) ----
-vec2 binetRk4(vec2 y, float h)
+// (u, w = du/dphi, t): the time before reception along the ray, dt/dphi = 1 / (b u^2 (1 - 2u))
+// (E = 1, L = b: dt/dlambda = 1/f, dphi/dlambda = b u^2), integrated only for a start at finite
+// r (tb = 1 / b; 0 leaves t at 0).
+vec3 binetRate(vec3 y, float tb)
 {
-    vec2 k1 = vec2(y.y, 3.0 * y.x * y.x - y.x);
-    vec2 y2 = y + 0.5 * h * k1;
-    vec2 k2 = vec2(y2.y, 3.0 * y2.x * y2.x - y2.x);
-    vec2 y3 = y + 0.5 * h * k2;
-    vec2 k3 = vec2(y3.y, 3.0 * y3.x * y3.x - y3.x);
-    vec2 y4 = y + h * k3;
-    vec2 k4 = vec2(y4.y, 3.0 * y4.x * y4.x - y4.x);
+    return vec3(y.y, 3.0 * y.x * y.x - y.x, tb / (y.x * y.x * (1.0 - 2.0 * y.x)));
+}
+
+vec3 binetRk4(vec3 y, float h, float tb)
+{
+    vec3 k1 = binetRate(y, tb);
+    vec3 k2 = binetRate(y + 0.5 * h * k1, tb);
+    vec3 k3 = binetRate(y + 0.5 * h * k2, tb);
+    vec3 k4 = binetRate(y + h * k3, tb);
     return y + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
 }
 
 // ex, ey: the orbit plane; u0, w0: u and du/dphi at the camera. Escapes end at u = 0, captures
 // at u = 1/2; a crossing k (phi_1 + k pi) inside [r_in, r_out] is a disk hit of order k.
-Hit traceSchwarzschild(vec3 ex, vec3 ey, float u0, float w0)
+Hit traceSchwarzschild(vec3 ex, vec3 ey, float u0, float w0, float b)
 {
-    Hit res = Hit(HIT_UNRESOLVED, 0, 0.0, false, 0);
+    Hit res = Hit(HIT_UNRESOLVED, 0, 0.0, false, 0, 0.0, 0.0);
     float phiC = -1.0;
     if (ex.z != 0.0 || ey.z != 0.0) {
         phiC = mod(atan(ey.z, ex.z) + 0.5 * PI, PI);
         if (phiC < 1e-6)
             phiC += PI;
     }
-    vec2 y = vec2(u0, w0);
+    vec3 y = vec3(u0, w0, 0.0);
+    float tb = u0 > 0.0 && b > 0.0 ? 1.0 / b : 0.0;
     float phi = 0.0;
     for (int i = 0; i < MAX_STEPS; i++) {
         float h = uStep;
+        // with the turbulence, the time's rate 1 / (b u^2 f): u and f change by at most 5% a step
+        // while a hit can still follow (moving in, or inside the disk's outer edge)
+        if (uTurb == 1 && tb > 0.0 && (y.y > 0.0 || y.x * uRout > 1.0))
+            h = max(min(h, 0.05 * min(y.x, 0.5 - y.x) / (abs(y.y) + 1e-6)), 1e-3 * uStep);
         bool cross = phiC > 0.0 && phi + h >= phiC;
         if (cross)
             h = phiC - phi;
-        vec2 y1 = binetRk4(y, h);
+        vec3 y1 = binetRk4(y, h, tb);
         res.steps++;
         if (y1.x >= 0.5) {
             res.hit = HIT_HORIZON;
@@ -170,6 +191,9 @@ Hit traceSchwarzschild(vec3 ex, vec3 ey, float u0, float w0)
                 res.hit = HIT_DISK;
                 res.r = r;
                 res.outgoing = y.y < 0.0;
+                vec3 p = cos(phi) * ex + sin(phi) * ey; // umb_ray_point
+                res.azimuth = atan(p.y, p.x);
+                res.temit = -y.z;
                 return res;
             }
             res.order++;
@@ -185,10 +209,12 @@ Hit traceSchwarzschild(vec3 ex, vec3 ey, float u0, float w0)
 struct KS {
     float u, w;       // u = 1/r, du/dsigma
     vec3 n, dn;       // sphere point and its derivative
+    float phi, t;     // frame-dragging rotation about z, time before reception
 };
 
 struct KC {
     float a, e, l, q, c, k, a2, a2e2;
+    bool timed;       // a start at finite r: t is integrated (kerr.c regularises the rest)
 };
 
 float potDu(KC K, float u)
@@ -205,12 +231,19 @@ KS kerrRhs(KC K, KS y)
     float f = K.a2e2 * y.n.z;
     d.n = y.dn;
     d.dn = -(v2 + f * y.n.z) * y.n + vec3(0.0, 0.0, f);
+    // dPhi/dsigma = -a u (2E - a L u) / ((1 - u r+)(1 - u r-)); dt/dsigma (kerr.c, Carter 1968)
+    float dd = (1.0 - y.u * uRplus) * (1.0 - y.u * uRminus);
+    d.phi = uTurb == 1 ? -K.a * y.u * (2.0 * K.e - K.a * K.l * y.u) / dd : 0.0;
+    d.t = K.timed ? (1.0 + K.a2 * y.u * y.u) * (K.e + K.c * y.u * y.u) / (y.u * y.u * dd) +
+                        K.a * (K.l - K.a * K.e * (1.0 - y.n.z * y.n.z))
+                  : 0.0;
     return d;
 }
 
 KS ksAdd(KS y, KS d, float h)
 {
-    return KS(y.u + h * d.u, y.w + h * d.w, y.n + h * d.n, y.dn + h * d.dn);
+    return KS(y.u + h * d.u, y.w + h * d.w, y.n + h * d.n, y.dn + h * d.dn, y.phi + h * d.phi,
+              y.t + h * d.t);
 }
 
 KS kerrRk4(KC K, KS y, float h)
@@ -224,12 +257,14 @@ KS kerrRk4(KC K, KS y, float h)
     o.w = y.w + h / 6.0 * (k1.w + 2.0 * k2.w + 2.0 * k3.w + k4.w);
     o.n = y.n + h / 6.0 * (k1.n + 2.0 * k2.n + 2.0 * k3.n + k4.n);
     o.dn = y.dn + h / 6.0 * (k1.dn + 2.0 * k2.dn + 2.0 * k3.dn + k4.dn);
+    o.phi = y.phi + h / 6.0 * (k1.phi + 2.0 * k2.phi + 2.0 * k3.phi + k4.phi);
+    o.t = y.t + h / 6.0 * (k1.t + 2.0 * k2.t + 2.0 * k3.t + k4.t);
     return o;
 }
 
 Hit traceKerr(KC K, KS y)
 {
-    Hit res = Hit(HIT_UNRESOLVED, 0, 0.0, false, 0);
+    Hit res = Hit(HIT_UNRESOLVED, 0, 0.0, false, 0, 0.0, 0.0);
     // capture at r+ (1 + 1e-4): far below a pixel, above float round-off of u
     float uCap = 1.0 / (uRplus * (1.0 + 1e-4));
     int zs = y.n.z > 0.0 ? 1 : (y.n.z < 0.0 ? -1 : (y.dn.z > 0.0 ? 1 : (y.dn.z < 0.0 ? -1 : 0)));
@@ -238,8 +273,21 @@ Hit traceKerr(KC K, KS y)
     float wn = sqrt(max(0.0, K.q + K.l * K.l + K.a2e2));
     float hBase = uStep / max(max(wn, abs(K.e)), 1e-6);
     for (int i = 0; i < MAX_STEPS; i++) {
-        // near the hole the potential's terms grow like K u^2: the step follows r
+        // near the hole the potential's terms grow like K u^2: the step follows r; with the
+        // turbulence (read at the hit's azimuth and emission time) the frame-dragging rotation
+        // turns by at most uStep a step
         float h = hBase * clamp(0.25 / max(y.u, 1e-6), 0.25, 1.0);
+        float dd = (1.0 - y.u * uRplus) * (1.0 - y.u * uRminus);
+        float rot = abs(K.a * y.u * (2.0 * K.e - K.a * K.l * y.u) / dd);
+        if (uTurb == 1 && (y.w > 0.0 || y.u * uRout > 1.0)) { // while a hit can still follow
+            if (rot * h > uStep)
+                h = uStep / rot;
+            // the time's rate goes as 1 / (u^2 Delta): u and Delta change by at most 5% a step
+            // (not below 2e-2 of the plain step, so a captured ray still reaches the horizon)
+            if (K.timed)
+                h = min(h, 0.05 * min(dd / uRplus, y.u) / (abs(y.w) + 1e-6));
+            h = max(h, 2e-2 * hBase);
+        }
         KS y1 = kerrRk4(K, y, h);
         res.steps++;
         if (zs != 0 && float(zs) * y1.n.z < 0.0) {
@@ -270,6 +318,8 @@ Hit traceKerr(KC K, KS y)
                 res.hit = HIT_DISK;
                 res.r = r;
                 res.outgoing = y.w < 0.0;
+                res.azimuth = atan(y.n.y, y.n.x) + y.phi; // azimuth of R_z(Phi) n
+                res.temit = -y.t;
                 return res;
             }
             res.order++;
@@ -289,6 +339,63 @@ Hit traceKerr(KC K, KS y)
         y = y1;
     }
     return res;
+}
+
+// ---- turbulence (umb_turbulence_factor, turbulence.c) ----
+vec2 turbFetch(float x, int j0, float fy)
+{
+    int w = textureSize(uTurbTex, 0).x;
+    float fw = float(w);
+    x -= fw * floor(x / fw);
+    int i0 = min(int(x), w - 1);
+    float fx = x - float(i0);
+    int i1 = i0 + 1 == w ? 0 : i0 + 1;
+    vec2 a = mix(texelFetch(uTurbTex, ivec2(i0, j0), 0).xy, texelFetch(uTurbTex, ivec2(i1, j0), 0).xy, fx);
+    vec2 b = mix(texelFetch(uTurbTex, ivec2(i0, j0 + 1), 0).xy,
+                 texelFetch(uTurbTex, ivec2(i1, j0 + 1), 0).xy, fx);
+    return mix(a, b, fy);
+}
+
+float turbTable(float tab[65], float u)
+{
+    u *= 64.0;
+    int i = clamp(int(u), 0, 63);
+    u -= float(i);
+    return tab[i] + u * (tab[i + 1] - tab[i]);
+}
+
+float turbulenceFactor(float r, float phi, float time)
+{
+    r = !(r >= uTRin) ? uTRin : min(r, uTRout);
+    int hm = textureSize(uTurbTex, 0).y - 1;
+    float y = clamp((log(r) - uTLnRin) * uTRowsPerLn - 0.5, 0.0, float(hm));
+    int j0 = min(int(y), hm - 1);
+    float fy = y - float(j0);
+    float omega = 1.0 / (r * sqrt(r) + uTSpin);
+    float x = time * uTInvCycle;
+    float n0 = floor(x), n1 = floor(x + 0.5);
+    float s0 = x - n0, s1 = x + 0.5 - n1;
+    const float g = 0.38196601125010515;
+    float th0 = 2.0 * n0 * g + uTTheta0, th1 = (2.0 * n1 - 1.0) * g + uTTheta0;
+    th0 = 2.0 * PI * fract(th0);
+    th1 = 2.0 * PI * fract(th1);
+    float adv = omega * uTAdvect;
+    vec2 c0 = turbFetch((phi - adv * s0 + th0) * uTColsPerRad - 0.5, j0, fy);
+    vec2 c1 = turbFetch((phi - adv * s1 + th1) * uTColsPerRad - 0.5, j0, fy);
+    float a0 = sin(PI * s0);
+    float w = a0 * a0;
+    float lam = turbTable(uTLamw, w);
+    float lnj = turbTable(uTLnj, uTLamMax > 0.0 ? lam / uTLamMax : 0.0);
+    float x0 = 1.0 - uTDust * c0.y, x1 = 1.0 - uTDust * c1.y;
+    float f;
+    if (uTPower > 1.0) {
+        float x02 = x0 * x0, x12 = x1 * x1;
+        f = w * exp(lam * c0.x - lnj) * (x02 * x02) + (1.0 - w) * exp(lam * c1.x - lnj) * (x12 * x12);
+        f = sqrt(sqrt(f));
+    } else {
+        f = w * exp(lam * c0.x - lnj) * x0 + (1.0 - w) * exp(lam * c1.x - lnj) * x1;
+    }
+    return max(f, 0.0);
 }
 
 // ---- colour (umb_blackbody_xyz_lut, umb_xyz_to_acescg) ----
@@ -367,10 +474,10 @@ void main()
         }
         float tn = length(t);
         if (!(tn > 1e-30)) {
-            h = Hit(inward ? HIT_HORIZON : HIT_SKY, 0, 0.0, false, 0);
+            h = Hit(inward ? HIT_HORIZON : HIT_SKY, 0, 0.0, false, 0, 0.0, 0.0);
         } else {
             vec3 ey = t / tn;
-            h = traceSchwarzschild(ex, ey, u0, w0);
+            h = traceSchwarzschild(ex, ey, u0, w0, b);
             if (h.hit == HIT_DISK) {
                 float lam = -b * cross(ex, ey).z;
                 g = diskRedshift(h.r, 1.0, lam, b * b, eobs, !h.outgoing);
@@ -387,7 +494,8 @@ void main()
             K.e = 1.0;
             K.l = -alpha * st;
             K.q = beta * beta + (alpha * alpha - a * a) * ct * ct;
-            y = KS(0.0, 1.0, uEr, alpha * uEph - beta * uEth);
+            y = KS(0.0, 1.0, uEr, alpha * uEph - beta * uEth, 0.0, 0.0);
+            K.timed = false;
         } else {
             vec3 nv = normalize(uFwd + sx * uRight + sy * uUp);
             vec3 loc = vec3(dot(nv, uEr), dot(nv, uEth), dot(nv, uEph));
@@ -403,7 +511,9 @@ void main()
             K.e = lapse + omega * K.l;
             K.q = pth * pth + ct * ct * (lt * lt - a * a * K.e * K.e);
             float u0 = 1.0 / r;
-            y = KS(u0, -u0 * u0 * loc.x * sqrt(sigma * delta), uEr, -(pth * uEth + lt * uEph));
+            y = KS(u0, -u0 * u0 * loc.x * sqrt(sigma * delta), uEr, -(pth * uEth + lt * uEph), 0.0,
+                   0.0);
+            K.timed = uTurb == 1; // only the turbulence reads the time
         }
         K.a2 = a * a;
         K.a2e2 = K.a2 * K.e * K.e;
@@ -414,8 +524,14 @@ void main()
             g = diskRedshift(h.r, K.e, K.l, K.k, 1.0, !h.outgoing);
     }
     vec3 rgb = vec3(0.0);
-    if (h.hit == HIT_DISK && g > 0.0)
-        rgb = uXyzToAp1 * blackbodyXyz(g * diskTemperature(h.r));
+    if (h.hit == HIT_DISK && g > 0.0) {
+        float T = diskTemperature(h.r);
+        // read at the emission time: the far side is seen as it was when its light left (the
+        // distant camera's rays carry no time here: read at the scene time)
+        if (uTurb == 1 && T > 0.0)
+            T *= turbulenceFactor(h.r, h.azimuth, uTime + (uDistant == 1 ? 0.0 : h.temit));
+        rgb = uXyzToAp1 * blackbodyXyz(g * T);
+    }
     vec3 disp = look(rgb);
     if (uSnapshot == 1) {
         oBeauty = vec4(rgb, float(h.hit));

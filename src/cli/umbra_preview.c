@@ -35,6 +35,7 @@
 #include "physics/kerr.h"
 #include "physics/spacetime.h"
 #include "render/render.h"
+#include "render/turbulence.h"
 #include "scene/scene.h"
 
 #define PROG "umbra-preview"
@@ -256,6 +257,51 @@ static const char *profile_name(umb_profile p)
     return p == UMB_PROFILE_SHAKURA_SUNYAEV ? "shakura-sunyaev" : "novikov-thorne";
 }
 
+static void buf_doubles(buf *b, const double *v, int n)
+{
+    buf_str(b, "[");
+    for (int i = 0; i < n; i++)
+        buf_printf(b, "%s%.17g", i ? ", " : "", v[i]);
+    buf_str(b, "]");
+}
+
+/* "turbulence": the texture the renderer bakes (umb_turbulence_init with render.c's parameters)
+ * and the constants its sampler reads; null without disk.turbulence. */
+static int write_turbulence(buf *b, const umb_scene *sc, char *err, size_t errlen)
+{
+    if (!(sc->disk.enabled && sc->disk.turbulence)) {
+        buf_str(b, "\"turbulence\": null,\n");
+        return 0;
+    }
+    umb_turbulence_params tp;
+    umb_turbulence_default_params(&tp);
+    tp.seed = (unsigned)sc->disk.turbulence_seed;
+    tp.strength = sc->disk.turbulence_strength;
+    tp.cycle = sc->disk.turbulence_cycle;
+    tp.r_in = sc->disk.inner;
+    tp.r_out = sc->disk.outer;
+    tp.spin = sc->spacetime.spin;
+    umb_turbulence t;
+    if (umb_turbulence_init(&t, &tp, err, errlen) != 0)
+        return -1;
+    buf_printf(b,
+               "\"turbulence\": {\"width\": %d, \"height\": %d, \"ln_r_in\": %.17g, "
+               "\"rows_per_ln\": %.17g, \"cols_per_rad\": %.17g, \"inv_cycle\": %.17g, "
+               "\"advect\": %.17g, \"theta0\": %.17g, \"power\": %.17g, \"lam_max\": %.17g, "
+               "\"dust\": %.17g, \"r_in\": %.17g, \"r_out\": %.17g, \"spin\": %.17g,\n",
+               t.p.width, t.p.height, t.ln_r_in, t.rows_per_ln, t.cols_per_rad, t.inv_cycle,
+               t.advect, t.theta0, t.power, t.lam_max, t.p.dust, t.p.r_in, t.p.r_out, t.p.spin);
+    buf_str(b, "  \"lnj\": ");
+    buf_doubles(b, t.lnj, UMB_TURBULENCE_KTAB);
+    buf_str(b, ", \"lamw\": ");
+    buf_doubles(b, t.lamw, UMB_TURBULENCE_KTAB);
+    buf_str(b, ",\n  \"tex\": \"");
+    buf_base64(b, (const unsigned char *)t.tex, (size_t)t.p.width * t.p.height * 2 * sizeof(float));
+    buf_str(b, "\"},\n");
+    umb_turbulence_free(&t);
+    return 0;
+}
+
 /* The data block: window.UMBRA = {...}. */
 static int write_data(buf *b, const umb_scene *sc, const char *name, int snapshot,
                       const char *lut_path, char *err, size_t errlen)
@@ -349,6 +395,8 @@ static int write_data(buf *b, const umb_scene *sc, const char *name, int snapsho
     if (read_cube(lut_path, b, &size, err, errlen) != 0)
         return -1;
     buf_printf(b, "\", \"size\": %d, \"lo\": %g, \"hi\": %g},\n", size, LUT_LO, LUT_HI);
+    if (write_turbulence(b, sc, err, errlen) != 0)
+        return -1;
     char *yaml = umb_scene_to_yaml(sc);
     buf_str(b, "\"yaml\": ");
     buf_json_string(b, yaml ? yaml : "");

@@ -17,6 +17,8 @@ preview_scene(kerr_close default.yaml --set spacetime.spin=0.9 --set camera.dist
               --set camera.fov=90 --set camera.inclination=70)
 preview_scene(kerr_retro_distant_edge retrograde.yaml --set camera.model=distant
               --set camera.screen=40 --set camera.inclination=88)
+# the turbulence, read at each hit's azimuth (frame dragging at a = 0.999) and emission time
+preview_scene(kerr_turbulence gargantua.yaml --set disk.turbulence=true --set animation.time=5)
 foreach(mode look watchdog page nobrowser)
   add_test(NAME preview_${mode} COMMAND bash ${_preview_sh} ${mode})
 endforeach()
