@@ -237,6 +237,7 @@
         i1('uXyz', 0);
         f1('uLnT0', U.colour.ln_t0); f1('uDlnT', U.colour.dln_t); i1('uNodes', U.colour.nodes);
         f1('uLnScale', D.exposure * Math.LN2);
+        f1('uLookScale', Math.pow(2, U.look_exposure));
         gl.uniformMatrix3fv(loc.uXyzToAp1, true, U.xyz_to_ap1);
         i1('uLut', 1);
         f1('uLutSize', U.lut.size);

@@ -40,6 +40,7 @@ uniform sampler2D uXyz;       // row 0: ln X, ln Y, ln Z at ln T nodes; row 1: t
 uniform float uLnT0, uDlnT;   // first node and spacing
 uniform int uNodes;
 uniform float uLnScale;       // exposure * ln 2
+uniform float uLookScale;     // 2^(the look's exposure), umbra-tonemap's default grade
 uniform mat3 uXyzToAp1;
 uniform sampler3D uLut;
 uniform float uLutSize;
@@ -532,7 +533,7 @@ void main()
             T *= turbulenceFactor(h.r, h.azimuth, uTime + (uDistant == 1 ? 0.0 : h.temit));
         rgb = uXyzToAp1 * blackbodyXyz(g * T);
     }
-    vec3 disp = look(rgb);
+    vec3 disp = look(rgb * uLookScale);
     if (uSnapshot == 1) {
         oBeauty = vec4(rgb, float(h.hit));
         oData = vec4(float(h.order), h.hit == HIT_DISK ? h.r : 0.0, h.hit == HIT_DISK ? g : 0.0,

@@ -37,6 +37,7 @@
 #include "render/render.h"
 #include "render/turbulence.h"
 #include "scene/scene.h"
+#include "tonemap/grade.h"
 
 #define PROG "umbra-preview"
 
@@ -322,8 +323,9 @@ static int write_data(buf *b, const umb_scene *sc, const char *name, int snapsho
     buf_str(b, "window.UMBRA = {\n");
     buf_str(b, "\"name\": ");
     buf_json_string(b, name);
-    buf_printf(b, ",\n\"snapshot\": %s,\n\"step\": %.17g,\n", snapshot ? "true" : "false",
-               TRACE_STEP);
+    /* the look's grade: umbra-tonemap's default --exposure, so the page shows its picture */
+    buf_printf(b, ",\n\"snapshot\": %s,\n\"step\": %.17g,\n\"look_exposure\": %.17g,\n",
+               snapshot ? "true" : "false", TRACE_STEP, UMB_TONEMAP_DEFAULT_EXPOSURE);
     const char *model = sc->camera.model == UMB_CAMERA_DISTANT ? "distant" : "pinhole";
     buf_printf(b,
                "\"scene\": {\"spin\": %.17g, \"camera\": {\"model\": \"%s\", \"distance\": %.17g, "

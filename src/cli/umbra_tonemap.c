@@ -24,6 +24,7 @@
 #include <unistd.h>
 
 #include "io/escape.h"
+#include "tonemap/grade.h"
 #include "io/exr.h"
 #include "io/memory.h"
 #include "io/outfile.h"
@@ -62,11 +63,6 @@ typedef struct {
     int have_range, legend, sheet;
 } options;
 
-/* The grade when --exposure is not given. umbra's automatic exposure (output.exposure: auto)
- * puts an unshifted blackbody at the disk's peak temperature at Y = 1; the approaching side's
- * Doppler boost lifts the disk well above that, onto the ACES tone scale's shoulder, where it
- * washes out to near-white. One stop down is the look of the documented pictures. */
-#define DEFAULT_EXPOSURE -1.0
 
 static void usage(FILE *f)
 {
@@ -120,7 +116,7 @@ static int parse_args(int argc, char **argv, options *o)
     memset(o, 0, sizeof *o);
     o->display = "sRGB - Display";
     o->view = "ACES 1.0 - SDR Video";
-    o->exposure = DEFAULT_EXPOSURE;
+    o->exposure = UMB_TONEMAP_DEFAULT_EXPOSURE;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         const char **str = NULL;
