@@ -21,6 +21,7 @@
 #include "io/outfile.h"
 #include "physics/colour.h"
 #include "render/render.h"
+#include "render/trace_cache.h"
 #include "scene/scene.h"
 #include "umbra_version.h"
 
@@ -30,7 +31,7 @@ static void usage(FILE *out)
 {
     fprintf(out,
             "usage: " PROG " SCENE.yaml [-o OUT.exr] [--set key=value ...] [--stats FILE.json]\n"
-            "                    [--threads N] [--frames A-B] [--quiet]\n"
+            "                    [--threads N] [--frames A-B] [--cache-memory SIZE] [--quiet]\n"
             "       " PROG " --keys      print every scene key (Markdown table)\n"
             "       " PROG " --channels  print every output channel (Markdown table)\n"
             "       " PROG " --version\n"
@@ -125,6 +126,7 @@ static int write_stats(umb_outfile *out, const umb_scene *sc, const umb_image *i
                "\"extra_rays\": %lld},\n",
             img->sky_beams[0], img->sky_beams[1], img->sky_beams[2], img->sky_beam_rays);
     fprintf(f, "  \"exposure\": %.17g,\n", img->exposure);
+    umb_sequence_print_stats(f, img);
     const umb_error_estimate *e = &img->error;
     if (e->pixels > 0) {
         fprintf(f, "  \"error_estimate\": {\n    \"reference\": \"%s\",\n    \"pixels\": %d,\n"
@@ -332,14 +334,16 @@ static int publish(const umb_scene *sc, const umb_image *img, const char *yaml,
     return 0;
 }
 
-/* Renders the scene once to sc->output.path (and the stats file), with the summary lines. */
-static int render_one(const umb_scene *sc, const char *stats_path, int threads, int quiet)
+/* Renders the scene once to sc->output.path (and the stats file), with the summary lines;
+ * a sequence's frame through its trace cache (seq NULL: a single image). */
+static int render_one(const umb_scene *sc, const char *stats_path, int threads, int quiet,
+                      umb_sequence *seq)
 {
     char err[2048];
     char *yaml = umb_scene_to_yaml(sc);
     progress_state ps = {!quiet && isatty(2), 0, 0.0};
     umb_image img;
-    if (umb_render(sc, threads, &img, on_progress, &ps, err, sizeof err) != 0) {
+    if (umb_sequence_render(seq, sc, threads, quiet, &img, on_progress, &ps, err, sizeof err) != 0) {
         fprintf(stderr, "%s" PROG ": %s\n", ps.shown ? "\n" : "", err);
         free(yaml);
         return 1;
@@ -370,6 +374,7 @@ static int render_one(const umb_scene *sc, const char *stats_path, int threads, 
             format_error(&img, text, sizeof text);
             fprintf(stderr, PROG ": error estimate %s (%.3f s)\n", text, img.error.seconds);
         }
+        umb_sequence_print_summary(stderr, PROG, &img);
     }
     umb_image_free(&img);
     free(yaml);
@@ -424,6 +429,7 @@ int main(int argc, char **argv)
     const char *scene_path = NULL, *out_path = NULL, *stats_path = NULL;
     int threads = 0, quiet = 0;
     long frame_first = -1, frame_last = -1;
+    size_t cache_memory = UMB_CACHE_MEMORY_DEFAULT;
     /* at most one --set per argument: sized by argc, on the stack, so no exit path leaks it */
     const char *sets[argc > 0 ? argc : 1];
     int nsets = 0;
@@ -479,6 +485,12 @@ int main(int argc, char **argv)
                                 "0 <= A <= B)\n", v);
                 return 2;
             }
+        } else if (!strcmp(a, "--cache-memory")) {
+            if (!more) goto missing;
+            if (umb_sequence_parse_budget(argv[++i], &cache_memory, err, sizeof err) != 0) {
+                fprintf(stderr, PROG ": %s\n", err);
+                return 2;
+            }
         } else if (!strcmp(a, "-q") || !strcmp(a, "--quiet")) {
             quiet = 1;
         } else if (a[0] == '-' && a[1]) {
@@ -518,11 +530,13 @@ int main(int argc, char **argv)
 
     int rc = 0;
     if (frame_first < 0) {
-        rc = render_one(&sc, stats_path, threads, quiet);
+        rc = render_one(&sc, stats_path, threads, quiet, NULL);
     } else {
         /* A sequence: frame f is scene time f / fps; frames are independent, so they can be
          * spread over processes or machines by giving each its own --frames range. */
         char *pattern = sc.output.path;
+        umb_sequence seq;
+        umb_sequence_init(&seq, cache_memory);
         for (long f = frame_first; f <= frame_last && rc == 0; f++) {
             char path[4096], spath[4096];
             frame_path(pattern, f, path, sizeof path);
@@ -530,8 +544,9 @@ int main(int argc, char **argv)
                 frame_path(stats_path, f, spath, sizeof spath);
             sc.output.path = path;
             sc.animation.time = (double)f / sc.animation.fps;
-            rc = render_one(&sc, stats_path ? spath : NULL, threads, quiet);
+            rc = render_one(&sc, stats_path ? spath : NULL, threads, quiet, &seq);
         }
+        umb_sequence_free(&seq);
         sc.output.path = pattern;
     }
     umb_scene_free(&sc);

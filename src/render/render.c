@@ -20,6 +20,7 @@
 #include "render/camera.h"
 #include "render/footprint.h"
 #include "render/sky.h"
+#include "render/trace_cache.h"
 #include "render/turbulence.h"
 
 const char *umb_render_method_name(int method)
@@ -67,58 +68,28 @@ typedef struct {
     double slab_extent;           /* resolved half-height in H: where tau_mid e^(-x^2/2) < 1e-8 */
 } render_ctx;
 
-/* g and delta of the disk hit, and the profile's emitted temperature there. */
-static void disk_emission_plain(const render_ctx *c, const umb_camera_ray *cr,
-                                const umb_trace_result *res, double *g, double *delta,
-                                double *t_emit)
+/* g and delta of the disk hit, and the profile's temperature there (before the turbulence,
+ * which shading applies: it is the only part that moves with the scene time). */
+static void disk_emission(const render_ctx *c, const umb_camera_ray *cr,
+                          const umb_trace_result *res, double *g, double *delta, double *t_base)
 {
     const umb_disk_photon p = umb_geo_photon(&c->cam.st, &cr->geo);
     /* The physical photon runs opposite to the backward ray. */
     *g = umb_disk_redshift(&c->disk, res->r_hit, &p, !res->outgoing_at_hit, delta);
-    *t_emit = umb_disk_temperature(&c->disk, res->r_hit);
+    *t_base = umb_disk_temperature(&c->disk, res->r_hit);
 }
 
-/* g and delta of the disk hit, and the emitted temperature there. */
-static void disk_emission(const render_ctx *c, const umb_camera_ray *cr,
-                          const umb_trace_result *res, double *g, double *delta, double *t_emit)
+/* The emitted temperature at shading: the profile's, times a temperature fluctuation of the
+ * gas advected with it (turbulence.h), read at the emission time: the far side is seen as it
+ * was when its light left (1 M of coordinate time is one second of scene time). Every tracer
+ * gives a disk hit its time when need_time is set; a hit without one has t_off = 0 and is
+ * read at the render's own time. */
+static double emitted(const render_ctx *c, double t_base, double r, double azimuth, double t_off)
 {
-    disk_emission_plain(c, cr, res, g, delta, t_emit);
-    /* A temperature fluctuation of the gas, advected with it (turbulence.h), read at the
-     * emission time: the far side is seen as it was when its light left (1 M of coordinate time
-     * is one second of scene time). Every tracer gives a disk hit its time when need_time is
-     * set; a hit without one (a non-finite time) is read at the render's own time. */
-    if (c->turbulent && *t_emit > 0.0) {
-        const double t = c->time + (res->time_valid ? res->t_emit : 0.0);
-        *t_emit *= umb_turbulence_factor(&c->turb, res->r_hit, res->hit_azimuth, t);
-    }
-}
-
-/* The beauty of one traced ray: ACEScg radiance (times 2^exposure) and coverage. */
-static void shade(const render_ctx *c, const umb_camera_ray *cr, const umb_trace_result *res,
-                  double rgba[4], double *g_out, double *delta_out, double *t_obs)
-{
-    rgba[0] = rgba[1] = rgba[2] = rgba[3] = 0.0;
-    *g_out = *delta_out = *t_obs = 0.0;
-    if (res->hit == UMB_HIT_HORIZON) {
-        rgba[3] = 1.0;
-        return;
-    }
-    /* The sky is background (A stays 0); its radiance is added by the caller once the ray's
-     * beam is known (add_sky: it needs the pixel's other samples). */
-    if (res->hit != UMB_HIT_DISK)
-        return;
-    rgba[3] = 1.0;
-    double g, t_emit;
-    disk_emission(c, cr, res, &g, delta_out, &t_emit);
-    *g_out = g;
-    if (!(t_emit > 0.0) || !(g > 0.0))
-        return;
-    /* I_nu / nu^3 is invariant: the observed spectrum is a blackbody at g T, nothing more. */
-    double xyz[3], rgb[3];
-    *t_obs = g * t_emit;
-    umb_blackbody_xyz_table(&c->xyz_table, *t_obs, c->ln_scale, xyz);
-    umb_xyz_to_acescg(xyz, rgb);
-    rgba[0] = rgb[0], rgba[1] = rgb[1], rgba[2] = rgb[2];
+    double t = t_base;
+    if (c->turbulent && t > 0.0)
+        t *= umb_turbulence_factor(&c->turb, r, azimuth, c->time + t_off);
+    return t;
 }
 
 /* Where a ray's spectrum goes: pixel i of img (bins > 0) with weight w; img NULL: nowhere. */
@@ -144,34 +115,44 @@ static void add_spectrum(const render_ctx *c, umb_image *img, size_t i, size_t n
  * Consecutive segments whose g T agree to 1e-3 are summed as one blackbody at their weighted
  * mean (the mixture differs from it by ~1e-5): one colour (tabulated, colour.h) and one
  * spectrum per run of segments instead of per segment.
+ * The weights, g and where the ray ends do not depend on the temperature (the turbulence
+ * changes T, never the opacity), so the trace step (slab_segment) keeps each emitting
+ * segment's weight and the shade step (shade_slab) sums the blackbodies.
  */
 #define SLAB_TRANS_MIN 1e-6 /* transmittance below which nothing behind is visible */
 #define SLAB_MERGE 1e-3
 
+/* A ray's emitting segments, in order (per thread; grown as needed). */
+typedef struct {
+    umb_tc_seg *v;
+    size_t n, cap;
+    int failed;                   /* an allocation failed: the ray's colour is incomplete */
+} seg_list;
+
+static void seg_push(seg_list *l, const umb_tc_seg *s)
+{
+    if (l->n == l->cap) {
+        const size_t cap = l->cap ? 2 * l->cap : 256;
+        umb_tc_seg *v = cap < SIZE_MAX / sizeof *v ? realloc(l->v, cap * sizeof *v) : NULL;
+        if (!v) {
+            l->failed = 1;
+            return;
+        }
+        l->v = v;
+        l->cap = cap;
+    }
+    l->v[l->n++] = *s;
+}
+
 typedef struct {
     const render_ctx *c;
     const umb_camera_ray *cr;
-    const spec_sink *spec;
+    seg_list *out;                /* emitting segments (NULL: not kept, AOVs only) */
     double tau, trans;            /* optical depth and e^-tau in front of the next segment */
-    double xyz[3];                /* emission so far (exposure applied) */
-    double bw, bt;                /* pending bundle: weight and mean observed temperature */
     int ph;                       /* the photosphere (tau = 1) was reached: */
     umb_trace_result at;          /* ... its hit fields (r_hit, order, azimuth, time) */
     double ph_g, ph_delta;
 } slab;
-
-static void slab_flush(slab *L)
-{
-    if (!(L->bw > 0.0))
-        return;
-    double xyz[3];
-    umb_blackbody_xyz_lut(L->c->xyz_lut, L->bt, L->c->ln_scale, xyz);
-    for (int k = 0; k < 3; k++)
-        L->xyz[k] += L->bw * xyz[k];
-    if (L->spec && L->spec->img)
-        add_spectrum(L->c, L->spec->img, L->spec->i, L->spec->npix, L->bt, L->bw * L->spec->w);
-    L->bw = L->bt = 0.0;
-}
 
 static int slab_segment(void *ctx, const umb_layer_segment *s)
 {
@@ -186,8 +167,8 @@ static int slab_segment(void *ctx, const umb_layer_segment *s)
     at.order = s->order;
     at.t_emit = s->t_emit;
     at.time_valid = s->time_valid;
-    double g, delta, t_emit;
-    disk_emission(c, L->cr, &at, &g, &delta, &t_emit);
+    double g, delta, t_base;
+    disk_emission(c, L->cr, &at, &g, &delta, &t_base);
     if (!(g > 0.0) || !isfinite(g)) {
         /* No timelike orbit for the gas (disk.inner inside a Kerr hole's photon orbits): as
          * the thin disk there, opaque and dark. */
@@ -215,14 +196,53 @@ static int slab_segment(void *ctx, const umb_layer_segment *s)
     }
     L->tau += dtau;
     L->trans *= exp(-dtau);
-    const double t_obs = g * t_emit;
-    if (t_obs > 0.0 && w > 0.0) {
-        if (L->bw > 0.0 && fabs(t_obs - L->bt) > SLAB_MERGE * L->bt)
-            slab_flush(L);
-        L->bt = (L->bt * L->bw + t_obs * w) / (L->bw + w);
-        L->bw += w;
+    /* Only a segment with weight and a temperature emits (the turbulence factor keeps a
+     * temperature's sign, so g T > 0 at shading iff T > 0 here). */
+    if (L->out && w > 0.0 && t_base > 0.0) {
+        const umb_tc_seg seg = {g, t_base, s->r, s->azimuth, s->time_valid ? s->t_emit : 0.0, w};
+        seg_push(L->out, &seg);
     }
     return L->trans < SLAB_TRANS_MIN;
+}
+
+/* The shade step of the soft disk: the segments' blackbodies, bundled (above). */
+typedef struct {
+    const render_ctx *c;
+    const spec_sink *spec;
+    double xyz[3];                /* emission so far (exposure applied) */
+    double bw, bt;                /* pending bundle: weight and mean observed temperature */
+} slab_shade;
+
+static void slab_flush(slab_shade *L)
+{
+    if (!(L->bw > 0.0))
+        return;
+    double xyz[3];
+    umb_blackbody_xyz_lut(L->c->xyz_lut, L->bt, L->c->ln_scale, xyz);
+    for (int k = 0; k < 3; k++)
+        L->xyz[k] += L->bw * xyz[k];
+    if (L->spec && L->spec->img)
+        add_spectrum(L->c, L->spec->img, L->spec->i, L->spec->npix, L->bt, L->bw * L->spec->w);
+    L->bw = L->bt = 0.0;
+}
+
+static void shade_slab(const render_ctx *c, const umb_tc_seg *seg, size_t n,
+                       const spec_sink *spec, double xyz[3])
+{
+    slab_shade L = {c, spec, {0.0, 0.0, 0.0}, 0.0, 0.0};
+    for (size_t k = 0; k < n; k++) {
+        const umb_tc_seg *s = &seg[k];
+        const double t_obs = s->g * emitted(c, s->t_base, s->r, s->azimuth, s->t_off);
+        if (t_obs > 0.0 && s->w > 0.0) {
+            if (L.bw > 0.0 && fabs(t_obs - L.bt) > SLAB_MERGE * L.bt)
+                slab_flush(&L);
+            L.bt = (L.bt * L.bw + t_obs * s->w) / (L.bw + s->w);
+            L.bw += s->w;
+        }
+    }
+    slab_flush(&L);
+    for (int k = 0; k < 3; k++)
+        xyz[k] = L.xyz[k];
 }
 
 /* The weight w of the sky behind a traced ray if it escaped (0 if not, or no sky). */
@@ -231,42 +251,50 @@ static double sky_weight(const render_ctx *c, const umb_trace_result *res, doubl
     return res->hit == UMB_HIT_SKY && c->sky_on && res->dir_valid ? w : 0.0;
 }
 
-/* Traces and shades one camera ray: its beauty (rgba), g and delta for the AOVs, and its
- * spectrum into spec (may be NULL). The thin disk stops at the plane; the soft one is
- * integrated through, and res then describes its photosphere (tau = 1) when there is one.
- * The sky is not in rgba: *sky_w is the weight of the sky's radiance along res->dir (its
- * transmittance; 0 where the ray did not escape or there is no sky), for the caller to add
- * over the ray's beam. Returns 1 if the ray fell back from the closed form to dopri5
- * (umb_spacetime_trace). */
-static int render_ray(const render_ctx *c, const umb_camera_ray *cr, const umb_trace_opts *o,
-                      const spec_sink *spec, umb_trace_result *res, double rgba[4], double *g,
-                      double *delta, double *sky_w)
+/*
+ * The trace step of one ray: traces it (thin or soft disk) and fills rec with what shading
+ * needs (the soft disk's emitting segments into segs, when given). res describes the ray
+ * for the AOVs: for the soft disk, hit = disk at its photosphere (tau = 1) where it has one.
+ * g, delta: the AOVs' redshift and Doppler factor (0 where the ray met no gas); sky_w: the
+ * weight of the sky behind it. Returns 1 when the closed form handed the ray to dopri5
+ * (umb_spacetime_trace).
+ */
+static int trace_ray(const render_ctx *c, const umb_camera_ray *cr, const umb_trace_opts *o,
+                     seg_list *segs, umb_trace_result *res, umb_tc_ray *rec, double *g,
+                     double *delta, double *sky_w)
 {
+    memset(rec, 0, sizeof *rec);
+    *g = *delta = 0.0;
     if (!c->thick) {
-        double t_obs;
         const int fell_back = umb_spacetime_trace(&cr->geo, o, res);
-        shade(c, cr, res, rgba, g, delta, &t_obs);
+        if (res->hit == UMB_HIT_HORIZON) {
+            rec->kind = UMB_TC_HORIZON;
+        } else if (res->hit == UMB_HIT_DISK) {
+            rec->kind = UMB_TC_THIN;
+            disk_emission(c, cr, res, g, delta, &rec->t_base);
+            rec->g = *g;
+            rec->r = res->r_hit;
+            rec->azimuth = res->hit_azimuth;
+            rec->t_off = res->time_valid ? res->t_emit : 0.0;
+        }
         *sky_w = sky_weight(c, res, 1.0);
-        if (spec && spec->img)
-            add_spectrum(c, spec->img, spec->i, spec->npix, t_obs, spec->w);
+        rec->sky = *sky_w > 0.0 && cr->geo.nu_inf > 0.0;
         return fell_back;
     }
     slab L;
     memset(&L, 0, sizeof L);
     L.c = c;
     L.cr = cr;
-    L.spec = spec;
+    L.out = segs;
     L.trans = 1.0;
+    const size_t first = segs ? segs->n : 0;
     const umb_layer layer = {c->thickness, slab_segment, &L, c->slab_extent};
     umb_spacetime_trace_layer(&cr->geo, o, &layer, res);
-    slab_flush(&L);
-    double rgb[3];
-    umb_xyz_to_acescg(L.xyz, rgb);
-    for (int k = 0; k < 3; k++)
-        rgba[k] = rgb[k];
-    rgba[3] = res->hit == UMB_HIT_HORIZON ? 1.0 : 1.0 - L.trans;
+    rec->kind = UMB_TC_SLAB;
+    rec->nseg = segs ? segs->n - first : 0;
+    rec->alpha = res->hit == UMB_HIT_HORIZON ? 1.0 : 1.0 - L.trans;
     *sky_w = L.trans >= SLAB_TRANS_MIN ? sky_weight(c, res, L.trans) : 0.0;
-    *g = *delta = 0.0;
+    rec->sky = *sky_w > 0.0 && cr->geo.nu_inf > 0.0;
     if (L.ph) { /* the AOVs describe where the ray's optical depth reaches 1 */
         res->hit = UMB_HIT_DISK;
         res->r_hit = L.at.r_hit;
@@ -279,6 +307,45 @@ static int render_ray(const render_ctx *c, const umb_camera_ray *cr, const umb_t
         *delta = L.ph_delta;
     }
     return 0;
+}
+
+/* The shade step of one ray: its beauty (ACEScg radiance times 2^exposure, and coverage) at
+ * the frame's time from its record (and segments), its spectrum into spec. The sky behind it
+ * is added by the caller once its beam is known (shade_sky: A stays 0 for the sky). */
+static void shade_ray(const render_ctx *c, const umb_tc_ray *rec, const umb_tc_seg *seg,
+                      const spec_sink *spec, double rgba[4])
+{
+    rgba[0] = rgba[1] = rgba[2] = rgba[3] = 0.0;
+    double xyz[3], rgb[3];
+    switch (rec->kind) {
+    case UMB_TC_HORIZON:
+        rgba[3] = 1.0;
+        return;
+    case UMB_TC_THIN: {
+        rgba[3] = 1.0;
+        const double t_emit = emitted(c, rec->t_base, rec->r, rec->azimuth, rec->t_off);
+        if (!(t_emit > 0.0) || !(rec->g > 0.0))
+            return;
+        /* I_nu / nu^3 is invariant: the observed spectrum is a blackbody at g T, nothing
+         * more. */
+        const double t_obs = rec->g * t_emit;
+        umb_blackbody_xyz_table(&c->xyz_table, t_obs, c->ln_scale, xyz);
+        umb_xyz_to_acescg(xyz, rgb);
+        rgba[0] = rgb[0], rgba[1] = rgb[1], rgba[2] = rgb[2];
+        if (spec && spec->img)
+            add_spectrum(c, spec->img, spec->i, spec->npix, t_obs, spec->w);
+        return;
+    }
+    case UMB_TC_SLAB:
+        shade_slab(c, seg, rec->nseg, spec, xyz);
+        umb_xyz_to_acescg(xyz, rgb);
+        for (int k = 0; k < 3; k++)
+            rgba[k] = rgb[k];
+        rgba[3] = rec->alpha;
+        return;
+    default:
+        return;
+    }
 }
 
 /* Work and outcome counts of a set of rays (per thread, merged at the end). */
@@ -359,19 +426,18 @@ static int beam_trace(void *vctx, double px, double py, double dir[3])
     return 1;
 }
 
-/* Adds the sky behind n traced samples of one pixel to acc: sample i at image point x[i],
- * escaped along d[i] with weight w[i] (0: it did not escape) and frequency factor nu[i] for
- * light from infinity, each 1/N of the pixel's value; each drawn over the beam of
- * c->beam_share of a pixel (1/N, or more where the sample pattern needs it against flicker:
- * umb_footprint_share). */
-static void add_sky(const render_ctx *c, int n, const double (*x)[2], const double (*d)[3],
-                    const double *w, const double *nu, int N, double acc[4], tally *t)
+/* The trace step of the sky behind n traced samples of one pixel: sample i at image point
+ * x[i], escaped along d[i] with weight w[i] (0: it did not escape) and frequency factor nu[i]
+ * for light from infinity. Each escaped one gets its beam (or the unlensed fallback) in out;
+ * returns how many. */
+static int sky_beams(const render_ctx *c, int n, const double (*x)[2], const double (*d)[3],
+                     const double *w, const double *nu, umb_tc_sky *out, tally *t)
 {
     int escaped = 0;
     for (int i = 0; i < n; i++)
         escaped += w[i] > 0.0;
     if (!escaped)
-        return;
+        return 0;
     double jx[3], jy[3];
     int fitted = 0;
     if (escaped == n && n >= 3) {
@@ -391,22 +457,41 @@ static void add_sky(const render_ctx *c, int n, const double (*x)[2], const doub
                  umb_footprint_fit(3, x3, d3, jx, jy) == UMB_FOOTPRINT_OK;
     }
     const beam_trace_ctx bt = {c, &c->beam_opts};
+    int m = 0;
     for (int i = 0; i < n; i++) {
         if (!(w[i] > 0.0) || !(nu[i] > 0.0))
             continue;
-        double rgb[3];
+        umb_tc_sky *s = &out[m++];
+        memcpy(s->d, d[i], sizeof s->d);
+        s->nu = nu[i];
+        s->w = w[i];
         if (fitted || umb_footprint_diff(beam_trace, (void *)&bt, x[i][0], x[i][1],
                                          UMB_FOOTPRINT_STEP, jx, jy, &t->beam_rays) == 0) {
-            umb_sky_beam beam;
-            umb_footprint_beam(jx, jy, c->beam_share, &beam);
-            umb_sky_rgb_beam(&c->sky, d[i], c->time, &beam, c->ln_scale, nu[i], rgb);
+            umb_footprint_beam(jx, jy, c->beam_share, &s->beam);
+            s->how = 0;
             t->beams[fitted ? 0 : 1]++;
         } else {
-            umb_sky_rgb(&c->sky, d[i], c->time, c->footprint, c->ln_scale, nu[i], rgb);
+            memset(&s->beam, 0, sizeof s->beam);
+            s->how = 1;
             t->beams[2]++;
         }
+    }
+    return m;
+}
+
+/* The shade step: adds the sky behind m escaped samples (sky_beams), each 1/N of the pixel's
+ * value, to acc at the frame's time; each drawn over the beam of c->beam_share of a pixel (1/N,
+ * or more where the sample pattern needs it against flicker: umb_footprint_share). */
+static void shade_sky(const render_ctx *c, const umb_tc_sky *s, int m, int N, double acc[4])
+{
+    for (int i = 0; i < m; i++) {
+        double rgb[3];
+        if (s[i].how == 0)
+            umb_sky_rgb_beam(&c->sky, s[i].d, c->time, &s[i].beam, c->ln_scale, s[i].nu, rgb);
+        else
+            umb_sky_rgb(&c->sky, s[i].d, c->time, c->footprint, c->ln_scale, s[i].nu, rgb);
         for (int k = 0; k < 3; k++)
-            acc[k] += w[i] * rgb[k] / N;
+            acc[k] += s[i].w * rgb[k] / N;
     }
 }
 
@@ -513,11 +598,12 @@ static void estimate_error(const render_ctx *c, umb_image *img, double *diff)
         const size_t i = n == npix ? k : (size_t)(splitmix64(0x756D627261ull + k) % npix);
         umb_camera_ray cr;
         umb_trace_result r0, r1;
-        double rgba[4], g0, d0, g1, d1;
+        umb_tc_ray rec;
+        double g0, d0, g1, d1;
         umb_camera_generate(&c->cam, i % img->width + 0.5, i / img->width + 0.5, &cr);
         /* re-traced in double: the file's float32 values would hide errors below 1e-7 */
         double sky_w;
-        render_ray(c, &cr, &c->centre_opts, NULL, &r0, rgba, &g0, &d0, &sky_w);
+        trace_ray(c, &cr, &c->centre_opts, NULL, &r0, &rec, &g0, &d0, &sky_w);
         /* The reference's work is bounded by the render's own on the same ray (two decades
          * tighter costs 100^(1/5) = 2.5 times the steps) and by integrator.max_steps. */
         umb_trace_opts rk = ref;
@@ -525,7 +611,7 @@ static void estimate_error(const render_ctx *c, umb_image *img, double *diff)
             fmin((double)UMB_ESTIMATE_STEP_FACTOR * (double)r0.steps + UMB_ESTIMATE_STEP_BASE,
                  (double)UMB_ESTIMATE_STEP_FACTOR * (double)c->centre_opts.max_steps);
         rk.max_steps = budget < (double)LONG_MAX ? (long)budget : LONG_MAX;
-        fallback += render_ray(c, &cr, &rk, NULL, &r1, rgba, &g1, &d1, &sky_w);
+        fallback += trace_ray(c, &cr, &rk, NULL, &r1, &rec, &g1, &d1, &sky_w);
         if (r1.hit == UMB_HIT_UNRESOLVED && r1.steps >= rk.max_steps) {
             incomplete++;
             for (int ch = 0; ch < UMB_CH_COUNT; ch++)
@@ -657,14 +743,17 @@ static float *alloc_plane(size_t count, size_t *asked)
     return calloc(count, sizeof(float));
 }
 
-int umb_render(const umb_scene *sc, int threads, umb_image *img, umb_progress_fn progress,
-               void *ctx, char *err, size_t errlen)
+/* Refused before anything is allocated (calloc would hand out the address space, and the
+ * render's writes would then run the machine out of memory half-way through), then img's
+ * buffers and the error estimate's differences (*diff), so that nothing fails after the
+ * render. Returns 0, or -1 with err set and nothing held. */
+static int image_alloc(const umb_scene *sc, umb_image *img, double **diff, char *err,
+                       size_t errlen)
 {
     memset(img, 0, sizeof *img);
-    const int W = sc->image.width, H = sc->image.height, N = sc->image.samples;
+    *diff = NULL;
+    const int W = sc->image.width, H = sc->image.height;
     const size_t npix = (size_t)W * H;
-    /* Refused before anything is allocated: calloc would hand out the address space, and the
-     * render's writes would then run the machine out of memory half-way through. */
     const size_t need = umb_render_bytes(sc);
     {
         char subject[128], what[128];
@@ -703,50 +792,67 @@ int umb_render(const umb_scene *sc, int threads, umb_image *img, umb_progress_fn
         for (int b = 0; !fail && b < img->bins; b++)
             img->lambda[b] = lo + (b + 0.5) * (hi - lo) / img->bins; /* bin centres */
     }
-    /* The error estimate's differences, taken now so that it cannot fail after the render. */
-    double *diff = NULL;
     if (!fail && sc->output.aovs) {
-        const size_t bytes = estimate_pixels(npix) * UMB_CH_COUNT * sizeof *diff;
+        const size_t bytes = estimate_pixels(npix) * UMB_CH_COUNT * sizeof **diff;
         asked += bytes;
-        fail |= !(diff = malloc(bytes));
+        fail |= !(*diff = malloc(bytes));
     }
     if (fail) {
+        free(*diff);
+        *diff = NULL;
         umb_image_free(img);
         char what[64];
         snprintf(what, sizeof what, "a %d x %d image", W, H);
         return out_of_memory(err, errlen, what, asked);
     }
+    return 0;
+}
 
-    render_ctx c;
-    memset(&c, 0, sizeof c);
-    umb_camera_init(&c.cam, sc);
-    if (img->bins > 0) {
-        c.bin_ln_a = malloc((size_t)img->bins * sizeof(double));
-        c.bin_c2 = malloc((size_t)img->bins * sizeof(double));
-        if (!c.bin_ln_a || !c.bin_c2) {
-            free(c.bin_ln_a);
-            free(c.bin_c2);
-            free(diff);
-            umb_image_free(img);
+static void ctx_free(render_ctx *c)
+{
+    free(c->bin_ln_a);
+    free(c->bin_c2);
+    free(c->xyz_lut);
+    umb_sky_free(&c->sky);
+    if (c->turbulent)
+        umb_turbulence_free(&c->turb);
+    memset(c, 0, sizeof *c);
+}
+
+static void ctx_free_void(void *c)
+{
+    ctx_free(c);
+    free(c);
+}
+
+/* Everything a render of sc reads, for an image with bins spectral bins at lambda. Returns 0,
+ * or -1 with err set and nothing held. */
+static int ctx_init(render_ctx *c, const umb_scene *sc, int bins, const double *lambda,
+                    char *err, size_t errlen)
+{
+    memset(c, 0, sizeof *c);
+    umb_camera_init(&c->cam, sc);
+    if (bins > 0) {
+        c->bin_ln_a = malloc((size_t)bins * sizeof(double));
+        c->bin_c2 = malloc((size_t)bins * sizeof(double));
+        if (!c->bin_ln_a || !c->bin_c2) {
+            ctx_free(c);
             char what[64];
-            snprintf(what, sizeof what, "%d spectral bins", img->bins);
-            return out_of_memory(err, errlen, what, 2 * (size_t)img->bins * sizeof(double));
+            snprintf(what, sizeof what, "%d spectral bins", bins);
+            return out_of_memory(err, errlen, what, 2 * (size_t)bins * sizeof(double));
         }
-        for (int b = 0; b < img->bins; b++)
-            umb_planck_coefficients(img->lambda[b], &c.bin_ln_a[b], &c.bin_c2[b]);
+        for (int b = 0; b < bins; b++)
+            umb_planck_coefficients(lambda[b], &c->bin_ln_a[b], &c->bin_c2[b]);
     }
     if (sc->disk.enabled) {
         const umb_flux_profile p = sc->disk.profile == UMB_PROFILE_SHAKURA_SUNYAEV
                                        ? UMB_FLUX_SHAKURA_SUNYAEV
                                        : UMB_FLUX_NOVIKOV_THORNE;
-        const double r_in = umb_spacetime_disk_inner(&c.cam.st, sc->disk.inner);
-        const int bad = umb_disk_init(&c.disk, sc->spacetime.spin, p, r_in, sc->disk.outer,
+        const double r_in = umb_spacetime_disk_inner(&c->cam.st, sc->disk.inner);
+        const int bad = umb_disk_init(&c->disk, sc->spacetime.spin, p, r_in, sc->disk.outer,
                                       sc->disk.temperature);
         if (bad) {
-            free(c.bin_ln_a);
-            free(c.bin_c2);
-            free(diff);
-            umb_image_free(img);
+            ctx_free(c);
             snprintf(err, errlen, "disk edges %g..%g M are unusable for spin %g",
                      sc->disk.inner, sc->disk.outer, sc->spacetime.spin);
             return -1;
@@ -764,16 +870,13 @@ int umb_render(const umb_scene *sc, int threads, umb_image *img, umb_progress_fn
     sp.map_path = sc->sky.map;
     sp.rotation = sc->sky.rotation;
     sp.exposure = sc->sky.exposure;
-    if (umb_sky_init(&c.sky, &sp, err, errlen) != 0) {
-        free(c.bin_ln_a);
-        free(c.bin_c2);
-        free(diff);
-        umb_image_free(img);
+    if (umb_sky_init(&c->sky, &sp, err, errlen) != 0) {
+        ctx_free(c);
         return -1;
     }
-    c.sky_on = umb_sky_active(&c.sky);
-    c.turbulent = sc->disk.enabled && sc->disk.turbulence;
-    if (c.turbulent) {
+    c->sky_on = umb_sky_active(&c->sky);
+    c->turbulent = sc->disk.enabled && sc->disk.turbulence;
+    if (c->turbulent) {
         umb_turbulence_params tp;
         umb_turbulence_default_params(&tp);
         tp.seed = (unsigned)sc->disk.turbulence_seed;
@@ -782,139 +885,201 @@ int umb_render(const umb_scene *sc, int threads, umb_image *img, umb_progress_fn
         tp.r_in = sc->disk.inner;
         tp.r_out = sc->disk.outer;
         tp.spin = sc->spacetime.spin;
-        if (umb_turbulence_init(&c.turb, &tp, err, errlen) != 0) {
-            umb_sky_free(&c.sky);
-            free(c.bin_ln_a);
-            free(c.bin_c2);
-            free(diff);
-            umb_image_free(img);
+        if (umb_turbulence_init(&c->turb, &tp, err, errlen) != 0) {
+            c->turbulent = 0;
+            ctx_free(c);
             return -1;
         }
     }
-    c.time = sc->animation.time;
+    c->time = sc->animation.time;
     /* The unlensed beam of one sample: the pixel's angular radius times sqrt(share), 0 for the
      * distant camera's parallel rays. Only a fallback: each escaped sample is drawn over its
-     * own lensed beam, from neighbouring rays (add_sky). */
-    c.beam_share = c.sky_on ? umb_footprint_share(sc->image.samples) : 1.0;
-    c.footprint = c.cam.distant ? 0.0
-                                : 2.0 * c.cam.half_w / sc->image.width *
-                                      sqrt(c.beam_share / UMB_PI);
-    c.aovs = sc->output.aovs;
+     * own lensed beam, from neighbouring rays (sky_beams). */
+    c->beam_share = c->sky_on ? umb_footprint_share(sc->image.samples) : 1.0;
+    c->footprint = c->cam.distant ? 0.0
+                                  : 2.0 * c->cam.half_w / sc->image.width *
+                                        sqrt(c->beam_share / UMB_PI);
+    c->aovs = sc->output.aovs;
     /* The soft disk: alpha0 from the optical depth surface to mid-plane, tau_mid = integral
      * of alpha0 exp(-z^2/2H^2) dz over z > 0 = alpha0 H sqrt(pi/2). */
-    c.thick = sc->disk.enabled && sc->disk.thickness > 0.0;
-    c.thickness = sc->disk.thickness;
-    c.alpha0 = c.thick ? sc->disk.opacity / (c.thickness * sqrt(0.5 * UMB_PI)) : 0.0;
+    c->thick = sc->disk.enabled && sc->disk.thickness > 0.0;
+    c->thickness = sc->disk.thickness;
+    c->alpha0 = c->thick ? sc->disk.opacity / (c->thickness * sqrt(0.5 * UMB_PI)) : 0.0;
     /* Beyond x H the slab's optical depth is below 1e-8 even at opacity 1e12 (x = 9.6): the
      * tracers resolve it that far (6 H, the Gaussian's 1.5e-8, up to opacity 1) */
-    c.slab_extent = c.thick ? sqrt(2.0 * log(fmax(sc->disk.opacity, 1.0) * 1e8)) : 0.0;
-    if (c.thick) {
-        c.xyz_lut = malloc(sizeof *c.xyz_lut);
-        if (!c.xyz_lut) {
-            free(c.bin_ln_a);
-            free(c.bin_c2);
-            umb_sky_free(&c.sky);
-            if (c.turbulent)
-                umb_turbulence_free(&c.turb);
-            free(diff);
-            umb_image_free(img);
-            return out_of_memory(err, errlen, "the colour table", sizeof *c.xyz_lut);
+    c->slab_extent = c->thick ? sqrt(2.0 * log(fmax(sc->disk.opacity, 1.0) * 1e8)) : 0.0;
+    if (c->thick) {
+        c->xyz_lut = malloc(sizeof *c->xyz_lut);
+        if (!c->xyz_lut) {
+            ctx_free(c);
+            return out_of_memory(err, errlen, "the colour table", sizeof(umb_xyz_lut));
         }
-        umb_xyz_lut_init(c.xyz_lut);
+        umb_xyz_lut_init(c->xyz_lut);
     }
-    img->exposure = umb_render_exposure(sc);
-    c.ln_scale = img->exposure * UMB_LN2;
-    umb_xyz_table_init(&c.xyz_table);
-    set_opts(&c.beauty_opts, sc, c.sky_on);
-    set_opts(&c.centre_opts, sc, c.sky_on || (c.aovs & (UMB_AOV_STMAP | UMB_AOV_ORDER)) != 0);
+    c->ln_scale = umb_render_exposure(sc) * UMB_LN2;
+    umb_xyz_table_init(&c->xyz_table);
+    set_opts(&c->beauty_opts, sc, c->sky_on);
+    set_opts(&c->centre_opts, sc, c->sky_on || (c->aovs & (UMB_AOV_STMAP | UMB_AOV_ORDER)) != 0);
     /* A footprint's extra rays only need where they go: the lens map does not stop at the
      * disk's edge, so neither do they. */
-    c.beam_opts = c.beauty_opts;
-    c.beam_opts.disk = 0;
-    c.beam_opts.need_escape = 1;
-    c.fill_opts = c.beam_opts;
-    if (c.cam.st.geometry_closed_form) {
-        c.beam_opts.method = UMB_INTEGRATOR_ANALYTIC;
-        c.beam_opts.max_steps = 10000; /* special-function calls: an escape needs a few */
+    c->beam_opts = c->beauty_opts;
+    c->beam_opts.disk = 0;
+    c->beam_opts.need_escape = 1;
+    c->fill_opts = c->beam_opts;
+    if (c->cam.st.geometry_closed_form) {
+        c->beam_opts.method = UMB_INTEGRATOR_ANALYTIC;
+        c->beam_opts.max_steps = 10000; /* special-function calls: an escape needs a few */
     }
     /* The time along the ray: for the physics.time AOV, and for the turbulence, which is read
      * at each hit's emission time. */
-    c.beauty_opts.need_time = c.turbulent;
-    c.centre_opts.need_time = c.turbulent || (c.aovs & UMB_AOV_TIME) != 0;
-    /* With one sample the centre ray is the beauty ray; with more, it is traced only for AOVs. */
-    const int centre_for_aovs = c.aovs != 0;
-    const int centre_is_beauty = N == 1;
+    c->beauty_opts.need_time = c->turbulent;
+    c->centre_opts.need_time = c->turbulent || (c->aovs & UMB_AOV_TIME) != 0;
+    return 0;
+}
 
-    if (threads > 0)
-        omp_set_num_threads(threads);
+/*
+ * The per-pixel loop, in one of three modes: rec and play NULL, a plain render (each ray
+ * traced, then shaded); rec, the same with every beauty ray's record kept in rec; play, no
+ * ray traced, each shaded from play's records. The trace and shade steps are the same
+ * functions in every mode, and the records are shaded in the order they were traced, so the
+ * three give the same bits. Returns 0, or -1 when a ray's segment list could not grow.
+ */
+static int render_pass(const render_ctx *cp, const umb_scene *sc, umb_image *img,
+                       umb_progress_fn progress, void *ctx, umb_trace_cache *rec,
+                       const umb_trace_cache *play, tally *total)
+{
+    const render_ctx *const c = cp; /* read-only in the loop */
+    const int W = sc->image.width, H = sc->image.height, N = sc->image.samples;
+    const size_t npix = (size_t)W * H;
+    /* With one sample the centre ray is the beauty ray; with more, it is traced only for
+     * AOVs (which a frame shaded from the cache copies). */
+    const int centre_for_aovs = c->aovs != 0 && !play;
+    const int centre_is_beauty = N == 1;
+    /* Stratified: a rank-1 (Fibonacci) lattice, one point per column stratum, in groups of
+     * samples s = g, g + G, ... that each cover the pixel. */
+    const int G = (N + UMB_FOOTPRINT_FIT_MAX - 1) / UMB_FOOTPRINT_FIT_MAX;
     const double t0 = omp_get_wtime();
-    tally total = {0};
-    int rows_done = 0;
+    int rows_done = 0, failed = 0;
+    memset(total, 0, sizeof *total);
 
 #pragma omp parallel
     {
         tally mine = {0};
+        seg_list segs = {NULL, 0, 0, 0};
 #pragma omp single
         img->threads = omp_get_num_threads();
 #pragma omp for schedule(dynamic, 1)
         for (int y = 0; y < H; y++) {
+            /* a row's records, read back in the order they were written */
+            const umb_tc_row *R = play ? &play->row[y] : NULL;
+            size_t ir = 0, iseg = 0, isky = 0;
             for (int x = 0; x < W; x++) {
                 const size_t i = (size_t)y * W + x;
                 double acc[4] = {0, 0, 0, 0};
                 umb_camera_ray cr;
                 umb_trace_result res;
+                umb_tc_ray rr;
+                const umb_tc_ray *rp;
+                const umb_tc_seg *sp_;
                 double rgba[4], g, delta, sky_w;
-                /* The samples' sky, shaded once their beams are known (add_sky): a stack
-                 * buffer of at most UMB_FOOTPRINT_FIT_MAX samples, no allocation. */
+                /* The samples' sky, shaded once their beams are known (sky_beams): stack
+                 * buffers of at most UMB_FOOTPRINT_FIT_MAX samples, no allocation. */
                 double sx_[UMB_FOOTPRINT_FIT_MAX][2], sd_[UMB_FOOTPRINT_FIT_MAX][3];
                 double sw_[UMB_FOOTPRINT_FIT_MAX], snu_[UMB_FOOTPRINT_FIT_MAX];
-                if (centre_for_aovs || centre_is_beauty) {
-                    const spec_sink sp = {centre_is_beauty ? img : NULL, i, npix, 1.0};
-                    umb_camera_generate(&c.cam, x + 0.5, y + 0.5, &cr);
-                    mine.fallback +=
-                        render_ray(&c, &cr, &c.centre_opts, &sp, &res, rgba, &g, &delta, &sky_w);
+                umb_tc_sky sk_[UMB_FOOTPRINT_FIT_MAX];
+                const umb_tc_sky *skp;
+                int m;
+                if (centre_for_aovs || (centre_is_beauty && !play)) {
+                    segs.n = 0;
+                    umb_camera_generate(&c->cam, x + 0.5, y + 0.5, &cr);
+                    mine.fallback += trace_ray(c, &cr, &c->centre_opts,
+                                               centre_is_beauty ? &segs : NULL, &res, &rr, &g,
+                                               &delta, &sky_w);
                     count_ray(&mine, &res);
                     if (centre_for_aovs)
-                        store_aovs(&c, img, i, &cr, &res, g, delta);
-                    if (centre_is_beauty) {
-                        for (int k = 0; k < 4; k++)
-                            acc[k] = rgba[k];
+                        store_aovs(c, img, i, &cr, &res, g, delta);
+                }
+                if (centre_is_beauty) {
+                    const spec_sink sp = {img, i, npix, 1.0};
+                    if (play) {
+                        rp = &R->ray[ir++];
+                        sp_ = R->seg + iseg;
+                        iseg += rp->nseg;
+                    } else {
+                        rp = &rr;
+                        sp_ = segs.v;
+                        if (rec)
+                            umb_trace_cache_push_ray(rec, y, rp, sp_);
+                    }
+                    shade_ray(c, rp, sp_, &sp, rgba);
+                    for (int k = 0; k < 4; k++)
+                        acc[k] = rgba[k];
+                    if (play) {
+                        m = rp->sky;
+                        skp = R->sky + isky;
+                        isky += m;
+                    } else {
+                        m = 0;
                         if (sky_w > 0.0) {
                             sx_[0][0] = x + 0.5, sx_[0][1] = y + 0.5;
                             memcpy(sd_[0], res.dir, sizeof sd_[0]);
                             sw_[0] = sky_w;
                             snu_[0] = cr.geo.nu_inf;
-                            add_sky(&c, 1, sx_, sd_, sw_, snu_, 1, acc, &mine);
+                            m = sky_beams(c, 1, sx_, sd_, sw_, snu_, sk_, &mine);
+                            if (rec)
+                                umb_trace_cache_push_sky(rec, y, sk_, m);
                         }
+                        skp = sk_;
                     }
-                }
-                if (!centre_is_beauty) {
-                    /* Stratified: a rank-1 (Fibonacci) lattice, one point per column stratum,
-                     * in groups of samples s = g, g + G, ... that each cover the pixel. */
-                    const int G = (N + UMB_FOOTPRINT_FIT_MAX - 1) / UMB_FOOTPRINT_FIT_MAX;
+                    shade_sky(c, skp, m, 1, acc);
+                } else {
                     for (int gr = 0; gr < G; gr++) {
                         int n = 0, any_sky = 0;
+                        m = 0;
                         for (int s = gr; s < N; s += G) {
-                            const double sx = (s + 0.5) / N;
-                            const double sy = fmod((s + 0.5) * UMB_FOOTPRINT_PHI, 1.0);
                             const spec_sink sp = {img, i, npix, 1.0 / N};
-                            umb_camera_generate(&c.cam, x + sx, y + sy, &cr);
-                            mine.fallback += render_ray(&c, &cr, &c.beauty_opts, &sp, &res,
-                                                        rgba, &g, &delta, &sky_w);
-                            count_ray(&mine, &res);
+                            if (play) {
+                                rp = &R->ray[ir++];
+                                sp_ = R->seg + iseg;
+                                iseg += rp->nseg;
+                                m += rp->sky;
+                            } else {
+                                const double sx = (s + 0.5) / N;
+                                const double sy = fmod((s + 0.5) * UMB_FOOTPRINT_PHI, 1.0);
+                                segs.n = 0;
+                                umb_camera_generate(&c->cam, x + sx, y + sy, &cr);
+                                mine.fallback += trace_ray(c, &cr, &c->beauty_opts, &segs, &res,
+                                                           &rr, &g, &delta, &sky_w);
+                                count_ray(&mine, &res);
+                                rp = &rr;
+                                sp_ = segs.v;
+                                if (rec)
+                                    umb_trace_cache_push_ray(rec, y, rp, sp_);
+                                if (c->sky_on) {
+                                    sx_[n][0] = x + sx, sx_[n][1] = y + sy;
+                                    memcpy(sd_[n], res.dir, sizeof sd_[n]);
+                                    sw_[n] = sky_w;
+                                    snu_[n] = cr.geo.nu_inf;
+                                    any_sky |= sky_w > 0.0;
+                                    n++;
+                                }
+                            }
+                            shade_ray(c, rp, sp_, &sp, rgba);
                             for (int k = 0; k < 4; k++)
                                 acc[k] += rgba[k] / N;
-                            if (!c.sky_on)
-                                continue;
-                            sx_[n][0] = x + sx, sx_[n][1] = y + sy;
-                            memcpy(sd_[n], res.dir, sizeof sd_[n]);
-                            sw_[n] = sky_w;
-                            snu_[n] = cr.geo.nu_inf;
-                            any_sky |= sky_w > 0.0;
-                            n++;
                         }
-                        if (any_sky)
-                            add_sky(&c, n, sx_, sd_, sw_, snu_, N, acc, &mine);
+                        if (play) {
+                            skp = R->sky + isky;
+                            isky += m;
+                        } else {
+                            if (any_sky) {
+                                m = sky_beams(c, n, sx_, sd_, sw_, snu_, sk_, &mine);
+                                if (rec)
+                                    umb_trace_cache_push_sky(rec, y, sk_, m);
+                            }
+                            skp = sk_;
+                        }
+                        shade_sky(c, skp, m, N, acc);
                     }
                 }
                 for (int k = 0; k < 4; k++)
@@ -926,41 +1091,154 @@ int umb_render(const umb_scene *sc, int threads, umb_image *img, umb_progress_fn
             if (progress && omp_get_thread_num() == 0)
                 progress(ctx, done, H, omp_get_wtime() - t0);
         }
+        free(segs.v);
 #pragma omp critical
         {
-            total.rays += mine.rays;
-            total.steps += mine.steps;
-            total.unresolved += mine.unresolved;
-            total.fallback += mine.fallback;
-            total.saturated += mine.saturated;
+            failed |= segs.failed;
+            total->rays += mine.rays;
+            total->steps += mine.steps;
+            total->unresolved += mine.unresolved;
+            total->fallback += mine.fallback;
+            total->saturated += mine.saturated;
             for (int k = 0; k < 4; k++)
-                total.hits[k] += mine.hits[k];
-            total.drift_max = fmax(total.drift_max, mine.drift_max);
-            total.beam_rays += mine.beam_rays;
+                total->hits[k] += mine.hits[k];
+            total->drift_max = fmax(total->drift_max, mine.drift_max);
+            total->beam_rays += mine.beam_rays;
             for (int k = 0; k < 3; k++)
-                total.beams[k] += mine.beams[k];
+                total->beams[k] += mine.beams[k];
         }
     }
-    img->seconds = omp_get_wtime() - t0;
-    img->rays = total.rays;
-    img->steps = total.steps;
-    img->unresolved = total.unresolved;
-    img->fallback = total.fallback;
-    img->saturated = total.saturated;
+    return failed ? -1 : 0;
+}
+
+static void put_tally(umb_image *img, const tally *t)
+{
+    img->rays = t->rays;
+    img->steps = t->steps;
+    img->unresolved = t->unresolved;
+    img->fallback = t->fallback;
+    img->saturated = t->saturated;
     for (int k = 0; k < 4; k++)
-        img->hits[k] = total.hits[k];
-    img->drift_max = total.drift_max;
-    img->sky_beam_rays = total.beam_rays;
+        img->hits[k] = t->hits[k];
+    img->drift_max = t->drift_max;
+    img->sky_beam_rays = t->beam_rays;
     for (int k = 0; k < 3; k++)
-        img->sky_beams[k] = total.beams[k];
+        img->sky_beams[k] = t->beams[k];
+}
+
+/* umb_render, recording into rec when given. */
+static int render(const umb_scene *sc, int threads, umb_image *img, umb_progress_fn progress,
+                  void *ctx, umb_trace_cache *rec, char *err, size_t errlen)
+{
+    double *diff;
+    if (image_alloc(sc, img, &diff, err, errlen) != 0)
+        return -1;
+    render_ctx c;
+    if (ctx_init(&c, sc, img->bins, img->lambda, err, errlen) != 0) {
+        free(diff);
+        umb_image_free(img);
+        return -1;
+    }
+    img->exposure = umb_render_exposure(sc);
+    if (threads > 0)
+        omp_set_num_threads(threads);
+    const double t0 = omp_get_wtime();
+    tally total;
+    const int rc = render_pass(&c, sc, img, progress, ctx, rec, NULL, &total);
+    img->seconds = omp_get_wtime() - t0;
+    put_tally(img, &total);
+    if (rc != 0) {
+        free(diff);
+        ctx_free(&c);
+        umb_image_free(img);
+        snprintf(err, errlen, "out of memory for a ray's soft-disk segments");
+        return -1;
+    }
     if (c.aovs)
         estimate_error(&c, img, diff);
     free(diff);
-    free(c.bin_ln_a);
-    free(c.bin_c2);
-    free(c.xyz_lut);
-    umb_sky_free(&c.sky);
-    if (c.turbulent)
-        umb_turbulence_free(&c.turb);
+    if (rec && !rec->failed) {
+        /* what a frame shaded from the cache copies: the AOVs, the counts, the estimate */
+        render_ctx *keep = malloc(sizeof *keep);
+        int ok = keep != NULL;
+        for (int k = 0; ok && k < UMB_CH_COUNT; k++)
+            if (img->aov[k]) {
+                const size_t bytes = (size_t)img->width * img->height * sizeof(float);
+                ok = (rec->aov[k] = malloc(bytes)) != NULL;
+                if (ok) {
+                    memcpy(rec->aov[k], img->aov[k], bytes);
+                    rec->bytes += bytes;
+                }
+            }
+        if (ok) {
+            *keep = c;
+            rec->ctx = keep;
+            rec->ctx_free = ctx_free_void;
+            rec->stats = *img;
+            for (int k = 0; k < 4; k++)
+                rec->stats.rgba[k] = NULL;
+            for (int k = 0; k < UMB_CH_COUNT; k++)
+                rec->stats.aov[k] = NULL;
+            rec->stats.spectral = NULL;
+            rec->stats.lambda = NULL;
+            rec->complete = 1;
+            return 0;
+        }
+        free(keep);
+        rec->failed = 1;
+    }
+    ctx_free(&c);
+    return 0;
+}
+
+int umb_render(const umb_scene *sc, int threads, umb_image *img, umb_progress_fn progress,
+               void *ctx, char *err, size_t errlen)
+{
+    return render(sc, threads, img, progress, ctx, NULL, err, errlen);
+}
+
+int umb_render_record(const umb_scene *sc, int threads, umb_image *img, umb_progress_fn progress,
+                      void *ctx, umb_trace_cache *tc, char *err, size_t errlen)
+{
+    return render(sc, threads, img, progress, ctx, tc, err, errlen);
+}
+
+int umb_render_cached(const umb_trace_cache *tc, const umb_scene *sc, int threads,
+                      umb_image *img, umb_progress_fn progress, void *ctx, char *err,
+                      size_t errlen)
+{
+    double *diff;
+    if (image_alloc(sc, img, &diff, err, errlen) != 0)
+        return -1;
+    free(diff); /* the estimate is the recorded frame's */
+    /* The recorded frame's tables; only the time is this frame's (umb_trace_cache_matches). */
+    render_ctx c = *(const render_ctx *)tc->ctx;
+    c.time = sc->animation.time;
+    img->exposure = umb_render_exposure(sc);
+    if (threads > 0)
+        omp_set_num_threads(threads);
+    const double t0 = omp_get_wtime();
+    tally total;
+    render_pass(&c, sc, img, progress, ctx, NULL, tc, &total);
+    img->seconds = omp_get_wtime() - t0;
+    /* The image was made from the recorded frame's rays: their counts, its AOVs and error
+     * estimate; only the saturation count is this frame's. */
+    const umb_image *s = &tc->stats;
+    img->rays = s->rays;
+    img->steps = s->steps;
+    img->unresolved = s->unresolved;
+    img->fallback = s->fallback;
+    img->saturated = total.saturated;
+    for (int k = 0; k < 4; k++)
+        img->hits[k] = s->hits[k];
+    img->drift_max = s->drift_max;
+    img->sky_beam_rays = s->sky_beam_rays;
+    for (int k = 0; k < 3; k++)
+        img->sky_beams[k] = s->sky_beams[k];
+    img->error = s->error;
+    const size_t bytes = (size_t)img->width * img->height * sizeof(float);
+    for (int k = 0; k < UMB_CH_COUNT; k++)
+        if (img->aov[k] && tc->aov[k])
+            memcpy(img->aov[k], tc->aov[k], bytes);
     return 0;
 }

@@ -65,7 +65,20 @@ typedef struct {
     double seconds;               /* wall time of the loop */
     int threads;
     umb_error_estimate error;     /* filled when AOVs are written */
+    /* sequences (render/trace_cache.h): how this frame was made */
+    struct {
+        int state;                /* UMB_CACHE_* */
+        size_t bytes;             /* the cache's size (or, not used, what it needed at least) */
+        char reason[320];         /* UMB_CACHE_TRACED: why ("" otherwise) */
+    } cache;
 } umb_image;
+
+enum {
+    UMB_CACHE_OFF,                /* a single image: no cache */
+    UMB_CACHE_RECORDED,           /* traced, and its records kept for the next frames */
+    UMB_CACHE_SHADED,             /* shaded from the cache: no geodesic traced */
+    UMB_CACHE_TRACED              /* traced on its own: the cache is not used (cache.reason) */
+};
 
 typedef void (*umb_progress_fn)(void *ctx, int rows_done, int rows_total, double seconds);
 

@@ -1,0 +1,408 @@
+/* trace_cache.c - the records' storage, when a cache may serve a frame, and a sequence's
+ * frames (see trace_cache.h; the trace and shade steps are render.c's). */
+#include "render/trace_cache.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "io/memory.h"
+
+/* Bitwise equality: -0 and 0 (or two NaNs) are kept apart, so equal means the same bits in. */
+static int same_d(double a, double b)
+{
+    return memcmp(&a, &b, sizeof a) == 0;
+}
+
+static int same_str(const char *a, const char *b)
+{
+    return (!a && !b) || (a && b && !strcmp(a, b));
+}
+
+/* Every field of umb_scene is classified below: what the traced rays depend on
+ * (umb_render_same_geodesics), what the cache recorded or keeps tables for (same_shading), or
+ * what a frame may change (animation.time; animation.fps, output.path and
+ * output.compression, which no pixel depends on). A new field changes the struct's size, and
+ * this assertion then asks for it to be classified here (64-bit ABIs; others skip it). */
+#if UINTPTR_MAX == 0xFFFFFFFFFFFFFFFFu
+_Static_assert(sizeof(umb_scene) == 304,
+               "umb_scene changed: classify the new field in umb_render_same_geodesics or "
+               "same_shading (src/render/trace_cache.c), then update this size");
+#endif
+
+int umb_render_same_geodesics(const umb_scene *a, const umb_scene *b)
+{
+    return same_d(a->spacetime.spin, b->spacetime.spin) &&
+           /* the camera: every ray's start and direction */
+           a->camera.model == b->camera.model && same_d(a->camera.distance, b->camera.distance) &&
+           same_d(a->camera.fov, b->camera.fov) && same_d(a->camera.screen, b->camera.screen) &&
+           same_d(a->camera.inclination, b->camera.inclination) &&
+           same_d(a->camera.roll, b->camera.roll) &&
+           /* the samples */
+           a->image.width == b->image.width && a->image.height == b->image.height &&
+           a->image.samples == b->image.samples &&
+           /* where rays stop or are followed through the slab (the opacity ends a ray) */
+           a->disk.enabled == b->disk.enabled && a->disk.inner_is_isco == b->disk.inner_is_isco &&
+           same_d(a->disk.inner, b->disk.inner) && same_d(a->disk.outer, b->disk.outer) &&
+           same_d(a->disk.thickness, b->disk.thickness) &&
+           same_d(a->disk.opacity, b->disk.opacity) &&
+           /* the emission time is traced only with the turbulence or the time AOV */
+           a->disk.turbulence == b->disk.turbulence &&
+           /* escaped rays are followed to infinity only with a sky */
+           (a->sky.model == UMB_SKYMODEL_NONE) == (b->sky.model == UMB_SKYMODEL_NONE) &&
+           a->integrator.method == b->integrator.method &&
+           same_d(a->integrator.tolerance, b->integrator.tolerance) &&
+           same_d(a->integrator.step, b->integrator.step) &&
+           a->integrator.max_steps == b->integrator.max_steps &&
+           /* the centre ray's options (escape, time) and what it records */
+           a->output.aovs == b->output.aovs;
+}
+
+/* The shading inputs a cache recorded (the profile temperature, the sky's kind) or keeps
+ * tables for (turbulence texture, sky catalogue or map, exposure, spectral bins). */
+static int same_shading(const umb_scene *a, const umb_scene *b)
+{
+    return same_d(a->disk.temperature, b->disk.temperature) &&
+           a->disk.profile == b->disk.profile &&
+           same_d(a->disk.turbulence_strength, b->disk.turbulence_strength) &&
+           a->disk.turbulence_seed == b->disk.turbulence_seed &&
+           same_d(a->disk.turbulence_cycle, b->disk.turbulence_cycle) &&
+           a->sky.model == b->sky.model && a->sky.seed == b->sky.seed &&
+           same_d(a->sky.density, b->sky.density) && same_d(a->sky.drift, b->sky.drift) &&
+           same_str(a->sky.map, b->sky.map) && same_d(a->sky.rotation, b->sky.rotation) &&
+           same_d(a->sky.exposure, b->sky.exposure) &&
+           a->output.exposure_auto == b->output.exposure_auto &&
+           same_d(a->output.exposure, b->output.exposure) &&
+           a->output.spectral.bins == b->output.spectral.bins &&
+           same_d(a->output.spectral.min, b->output.spectral.min) &&
+           same_d(a->output.spectral.max, b->output.spectral.max);
+}
+
+int umb_trace_cache_matches(const umb_trace_cache *tc, const umb_scene *sc)
+{
+    return tc && tc->complete && umb_render_same_geodesics(&tc->scene, sc) &&
+           same_shading(&tc->scene, sc);
+}
+
+/* Beauty rays per pixel: the centre ray for one sample, else the samples. */
+static size_t rays_per_pixel(const umb_scene *sc)
+{
+    return (size_t)sc->image.samples;
+}
+
+size_t umb_trace_cache_bytes(const umb_scene *sc)
+{
+    const size_t W = (size_t)sc->image.width, H = (size_t)sc->image.height;
+    size_t naov = 0, npix, nray, total = 0;
+    for (int k = 0; k < UMB_CH_COUNT; k++)
+        naov += (sc->output.aovs & umb_aov_table[k].bit) != 0;
+    if (umb_size_mul(W, H, &npix) || umb_size_mul(npix, rays_per_pixel(sc), &nray) ||
+        umb_size_muladd(nray, sizeof(umb_tc_ray), total, &total) ||
+        umb_size_muladd(npix, naov * sizeof(float), total, &total) ||
+        umb_size_muladd(H, sizeof(umb_tc_row), total, &total))
+        return SIZE_MAX;
+    return total;
+}
+
+umb_trace_cache *umb_trace_cache_new(const umb_scene *sc, size_t budget)
+{
+    umb_trace_cache *tc = calloc(1, sizeof *tc);
+    if (!tc)
+        return NULL;
+    tc->rows = sc->image.height;
+    tc->budget = budget;
+    tc->scene = *sc;
+    tc->scene.output.path = NULL;
+    tc->scene.sky.map = NULL;
+    tc->row = calloc((size_t)tc->rows, sizeof *tc->row);
+    if (!tc->row || (sc->sky.map && !(tc->scene.sky.map = strdup(sc->sky.map)))) {
+        umb_trace_cache_free(tc);
+        return NULL;
+    }
+    tc->bytes = (size_t)tc->rows * sizeof *tc->row;
+    /* The ray records are known in number: taken now, one block per row. */
+    const size_t per_row = (size_t)sc->image.width * rays_per_pixel(sc);
+    for (int y = 0; y < tc->rows; y++) {
+        umb_tc_row *r = &tc->row[y];
+        if (tc->bytes > budget || !(r->ray = malloc(per_row * sizeof *r->ray))) {
+            umb_trace_cache_free(tc);
+            return NULL;
+        }
+        r->cap_ray = per_row;
+        tc->bytes += per_row * sizeof *r->ray;
+    }
+    return tc;
+}
+
+void umb_trace_cache_free(umb_trace_cache *tc)
+{
+    if (!tc)
+        return;
+    for (int y = 0; tc->row && y < tc->rows; y++) {
+        free(tc->row[y].ray);
+        free(tc->row[y].seg);
+        free(tc->row[y].sky);
+    }
+    free(tc->row);
+    for (int k = 0; k < UMB_CH_COUNT; k++)
+        free(tc->aov[k]);
+    if (tc->ctx && tc->ctx_free)
+        tc->ctx_free(tc->ctx);
+    free(tc->scene.sky.map);
+    free(tc);
+}
+
+static void fail(umb_trace_cache *tc)
+{
+#pragma omp atomic write
+    tc->failed = 1;
+}
+
+static int failed(umb_trace_cache *tc)
+{
+    int f;
+#pragma omp atomic read
+    f = tc->failed;
+    return f;
+}
+
+/* Room for `need` items of `each` bytes in *v (capacity *cap), the growth counted against the
+ * budget; 0, or -1 (the cache failed). */
+static int reserve(umb_trace_cache *tc, void **v, size_t *cap, size_t need, size_t each)
+{
+    if (need <= *cap)
+        return 0;
+    size_t ncap = *cap ? *cap + *cap / 2 : 64;
+    if (ncap < need)
+        ncap = need;
+    size_t add, now;
+    if (umb_size_mul(ncap - *cap, each, &add)) {
+        fail(tc);
+        return -1;
+    }
+#pragma omp atomic capture
+    now = tc->bytes += add;
+    void *p = now <= tc->budget && now >= add ? realloc(*v, ncap * each) : NULL;
+    if (!p) {
+        fail(tc);
+        return -1;
+    }
+    *v = p;
+    *cap = ncap;
+    return 0;
+}
+
+void umb_trace_cache_push_ray(umb_trace_cache *tc, int y, const umb_tc_ray *r,
+                              const umb_tc_seg *seg)
+{
+    umb_tc_row *row = &tc->row[y];
+    if (failed(tc) || reserve(tc, (void **)&row->ray, &row->cap_ray, row->nray + 1, sizeof *r) ||
+        (r->nseg && reserve(tc, (void **)&row->seg, &row->cap_seg, row->nseg + r->nseg,
+                            sizeof *seg)))
+        return;
+    row->ray[row->nray++] = *r;
+    if (r->nseg)
+        memcpy(row->seg + row->nseg, seg, r->nseg * sizeof *seg);
+    row->nseg += r->nseg;
+}
+
+void umb_trace_cache_push_sky(umb_trace_cache *tc, int y, const umb_tc_sky *s, int n)
+{
+    umb_tc_row *row = &tc->row[y];
+    if (n <= 0 || failed(tc) ||
+        reserve(tc, (void **)&row->sky, &row->cap_sky, row->nsky + (size_t)n, sizeof *s))
+        return;
+    memcpy(row->sky + row->nsky, s, (size_t)n * sizeof *s);
+    row->nsky += (size_t)n;
+}
+
+/* Gives back the lists' spare room once recorded, and counts what is held. */
+static void shrink(umb_trace_cache *tc)
+{
+    size_t bytes = (size_t)tc->rows * sizeof *tc->row;
+    for (int y = 0; y < tc->rows; y++) {
+        umb_tc_row *r = &tc->row[y];
+        void *p;
+        if (r->nseg && r->nseg < r->cap_seg && (p = realloc(r->seg, r->nseg * sizeof *r->seg)))
+            r->seg = p, r->cap_seg = r->nseg;
+        if (r->nsky && r->nsky < r->cap_sky && (p = realloc(r->sky, r->nsky * sizeof *r->sky)))
+            r->sky = p, r->cap_sky = r->nsky;
+        bytes += r->cap_ray * sizeof *r->ray + r->cap_seg * sizeof *r->seg +
+                 r->cap_sky * sizeof *r->sky;
+    }
+    for (int k = 0; k < UMB_CH_COUNT; k++)
+        if (tc->aov[k])
+            bytes += (size_t)tc->scene.image.width * tc->scene.image.height * sizeof(float);
+    tc->bytes = bytes;
+}
+
+/* ---------------------------------------------------------------------------------------- */
+
+void umb_sequence_init(umb_sequence *s, size_t budget)
+{
+    memset(s, 0, sizeof *s);
+    s->budget = budget;
+}
+
+void umb_sequence_free(umb_sequence *s)
+{
+    umb_trace_cache_free(s->tc);
+    s->tc = NULL;
+}
+
+/* Marks img as traced on its own for s->reason, and says so once on stderr. */
+static void traced_alone(umb_sequence *s, int quiet, umb_image *img)
+{
+    img->cache.state = UMB_CACHE_TRACED;
+    img->cache.bytes = s->bytes;
+    snprintf(img->cache.reason, sizeof img->cache.reason, "%s", s->reason);
+    if (!quiet && !s->told)
+        fprintf(stderr, "umbra-render: trace cache not used (%s): each frame is traced\n",
+                s->reason);
+    s->told = 1;
+}
+
+int umb_sequence_render(umb_sequence *s, const umb_scene *sc, int threads, int quiet,
+                        umb_image *img, umb_progress_fn progress, void *ctx, char *err,
+                        size_t errlen)
+{
+    if (!s)
+        return umb_render(sc, threads, img, progress, ctx, err, errlen);
+    if (s->tc && umb_trace_cache_matches(s->tc, sc)) {
+        const int rc = umb_render_cached(s->tc, sc, threads, img, progress, ctx, err, errlen);
+        if (rc == 0) {
+            img->cache.state = UMB_CACHE_SHADED;
+            img->cache.bytes = s->tc->bytes;
+        }
+        return rc;
+    }
+    if (s->tried) {
+        if (s->tc)
+            snprintf(s->reason, sizeof s->reason,
+                     "the geodesics or the shading inputs differ from the recorded frame's");
+        const int rc = umb_render(sc, threads, img, progress, ctx, err, errlen);
+        if (rc == 0)
+            traced_alone(s, quiet, img);
+        return rc;
+    }
+    s->tried = 1;
+    const size_t need = umb_trace_cache_bytes(sc);
+    size_t with_render;
+    char a[32], b[32], e[sizeof s->reason];
+    s->bytes = need;
+    umb_trace_cache *tc = NULL;
+    if (s->budget == 0) {
+        snprintf(s->reason, sizeof s->reason, "--cache-memory 0 turns it off");
+    } else if (need > s->budget) {
+        snprintf(s->reason, sizeof s->reason,
+                 "it needs at least %s, more than --cache-memory %s",
+                 umb_memory_format(need == SIZE_MAX ? UINT64_MAX : (uint64_t)need, a, sizeof a),
+                 umb_memory_format((uint64_t)s->budget, b, sizeof b));
+    } else if (__builtin_add_overflow(need, umb_render_bytes(sc), &with_render) ||
+               umb_memory_check((uint64_t)with_render, "--cache-memory", "the trace cache", e,
+                                sizeof e) != 0) {
+        snprintf(s->reason, sizeof s->reason, "%s", e);
+    } else if (!(tc = umb_trace_cache_new(sc, s->budget))) {
+        snprintf(s->reason, sizeof s->reason, "out of memory for its %s of ray records",
+                 umb_memory_format((uint64_t)need, a, sizeof a));
+    }
+    if (!tc) {
+        const int rc = umb_render(sc, threads, img, progress, ctx, err, errlen);
+        if (rc == 0)
+            traced_alone(s, quiet, img);
+        return rc;
+    }
+    const int rc = umb_render_record(sc, threads, img, progress, ctx, tc, err, errlen);
+    if (rc != 0) {
+        umb_trace_cache_free(tc);
+        return rc;
+    }
+    if (tc->complete) {
+        shrink(tc);
+        s->tc = tc;
+        s->bytes = tc->bytes;
+        img->cache.state = UMB_CACHE_RECORDED;
+        img->cache.bytes = tc->bytes;
+        return 0;
+    }
+    s->bytes = tc->bytes;
+    snprintf(s->reason, sizeof s->reason,
+             "its records passed --cache-memory %s while the first frame was traced",
+             umb_memory_format((uint64_t)s->budget, b, sizeof b));
+    umb_trace_cache_free(tc);
+    traced_alone(s, quiet, img);
+    return 0;
+}
+
+int umb_sequence_parse_budget(const char *text, size_t *out, char *err, size_t errlen)
+{
+    const char *p = text;
+    while (isspace((unsigned char)*p))
+        p++;
+    char *end;
+    errno = 0;
+    const unsigned long long v = *p == '-' ? 0 : strtoull(p, &end, 10);
+    int shift = 0, ok = *p != '-' && end != p && errno == 0;
+    if (ok && *end) {
+        const char u = (char)toupper((unsigned char)*end);
+        shift = u == 'K' ? 10 : u == 'M' ? 20 : u == 'G' ? 30 : u == 'T' ? 40 : -1;
+        ok = shift > 0 && end[1] == '\0';
+    }
+    if (!ok || (shift && v > (SIZE_MAX >> shift)) || v > SIZE_MAX) {
+        snprintf(err, errlen,
+                 "--cache-memory: '%s' is not allowed (bytes, a whole number with an optional "
+                 "suffix K, M, G or T, e.g. 512M; 0 turns the cache off)",
+                 text);
+        return -1;
+    }
+    *out = (size_t)(v << shift);
+    return 0;
+}
+
+static const char *state_name(int state)
+{
+    switch (state) {
+    case UMB_CACHE_RECORDED: return "recorded";
+    case UMB_CACHE_SHADED: return "shaded";
+    case UMB_CACHE_TRACED: return "traced";
+    default: return "off";
+    }
+}
+
+void umb_sequence_print_stats(FILE *f, const umb_image *img)
+{
+    if (img->cache.state == UMB_CACHE_OFF)
+        return;
+    fprintf(f, "  \"cache\": {\"used\": %s, \"frame\": \"%s\", \"bytes\": %zu, \"reason\": ",
+            img->cache.state == UMB_CACHE_TRACED ? "false" : "true",
+            state_name(img->cache.state), img->cache.bytes);
+    if (img->cache.state != UMB_CACHE_TRACED) {
+        fprintf(f, "null},\n");
+        return;
+    }
+    fputc('"', f);
+    for (const char *p = img->cache.reason; *p; p++) {
+        const unsigned char ch = (unsigned char)*p;
+        if (ch == '"' || ch == '\\')
+            fprintf(f, "\\%c", ch);
+        else if (ch < 0x20)
+            fprintf(f, "\\u%04x", ch);
+        else
+            fputc(ch, f);
+    }
+    fprintf(f, "\"},\n");
+}
+
+void umb_sequence_print_summary(FILE *f, const char *prog, const umb_image *img)
+{
+    char b[32];
+    umb_memory_format((uint64_t)img->cache.bytes, b, sizeof b);
+    if (img->cache.state == UMB_CACHE_RECORDED)
+        fprintf(f, "%s: trace cache: %s recorded for the next frames\n", prog, b);
+    else if (img->cache.state == UMB_CACHE_SHADED)
+        fprintf(f, "%s: trace cache: shaded from the %s cache (no geodesic traced)\n", prog, b);
+    else if (img->cache.state == UMB_CACHE_TRACED)
+        fprintf(f, "%s: trace cache: not used (%s)\n", prog, img->cache.reason);
+}
