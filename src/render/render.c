@@ -1140,6 +1140,11 @@ static int render(const umb_scene *sc, int threads, umb_image *img, umb_progress
         return -1;
     }
     img->exposure = umb_render_exposure(sc);
+    if (rec && rec->budget > rec->bytes) {
+        /* Frames shaded from the cache look the sky up again: its stars are drawn once. */
+        rec->table_bytes = umb_sky_materialise(&c.sky, (rec->budget - rec->bytes) / 2);
+        rec->bytes += rec->table_bytes;
+    }
     if (threads > 0)
         omp_set_num_threads(threads);
     const double t0 = omp_get_wtime();

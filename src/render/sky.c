@@ -295,6 +295,33 @@ static void make_query(const double q[3], double alpha, double chord_max, query 
     Q->c2max = chord_max * chord_max;
 }
 
+/* The generator of cell col of ring j: its state after the star count, and the count. */
+static int cell_stars(const umb_sky_level *lv, int j, int col, uint64_t *st)
+{
+    *st = lv->key + mix64((uint64_t)(lv->first[j] + col));
+    return draw_poisson(lv->mu, lv->p0, next_unit(st));
+}
+
+/* A star's height z from its first draw, in ring j. */
+static double star_z(const umb_sky_level *lv, int j, double uz)
+{
+    const double ztop = lv->zb[j], zbot = lv->zb[j + 1];
+    return zbot + uz * (ztop - zbot);
+}
+
+/* The rest of a star at height z in cell col of ring j: its direction s, and its colour and
+ * flux draws (draw_flux(uf) is the flux); three draws from *st. */
+static void star_rest(const umb_sky_level *lv, int j, int col, double z, uint64_t *st,
+                      double s[3], double *ut, double *uf)
+{
+    const double up = next_unit(st);
+    *ut = next_unit(st);
+    *uf = next_unit(st);
+    const double ph = (col + up) * TWO_PI / lv->ncell[j];
+    const double sth = sqrt((1.0 - z) * (1.0 + z));
+    s[0] = sth * cos(ph), s[1] = sth * sin(ph), s[2] = z;
+}
+
 /* Visits every cell of level k that can hold a star inside the query's cap and calls fn for
  * each of its stars within the query's chord. Returns the number of cells visited. */
 static int visit_level(const umb_sky *sky, int k, const query *Q, star_fn fn, void *ctx)
@@ -304,7 +331,6 @@ static int visit_level(const umb_sky *sky, int k, const query *Q, star_fn fn, vo
     int cells = 0;
     for (int j = j0; j <= j1; j++) {
         const int n = lv->ncell[j];
-        const double ztop = lv->zb[j], zbot = lv->zb[j + 1];
         int64_t c0, c1;
         if (Q->all_phi || Q->dphi * n / UMB_PI + 2.0 >= n) {
             c0 = 0, c1 = n - 1;
@@ -315,21 +341,32 @@ static int visit_level(const umb_sky *sky, int k, const query *Q, star_fn fn, vo
         int col = (int)(((c0 % n) + n) % n);
         for (int64_t c = c0; c <= c1; c++, col = col + 1 == n ? 0 : col + 1) {
             cells++;
-            uint64_t st = lv->key + mix64((uint64_t)(lv->first[j] + col));
-            const int count = draw_poisson(lv->mu, lv->p0, next_unit(&st));
+            if (lv->cat) { /* the same stars, drawn once (umb_sky_materialise) */
+                const int64_t cell = lv->first[j] + col;
+                const double *a = lv->cat + 5 * (size_t)lv->cat_start[cell];
+                const double *b = lv->cat + 5 * (size_t)lv->cat_start[cell + 1];
+                for (; a < b; a += 5) {
+                    if (fabs(a[2] - Q->q[2]) > Q->cmax)
+                        continue;
+                    const double d0 = a[0] - Q->q[0], d1 = a[1] - Q->q[1], d2 = a[2] - Q->q[2];
+                    const double chord2 = d0 * d0 + d1 * d1 + d2 * d2;
+                    if (chord2 <= Q->c2max)
+                        fn(ctx, sky, k, a, chord2, a[3], a[4]);
+                }
+                continue;
+            }
+            uint64_t st;
+            const int count = cell_stars(lv, j, col, &st);
             for (int i = 0; i < count; i++) {
                 /* Four draws per star, always, so a star's draws never depend on others;
                  * splitmix64 is counter-based, so skipping three is one addition. */
-                const double uz = next_unit(&st);
-                const double z = zbot + uz * (ztop - zbot);
+                const double z = star_z(lv, j, next_unit(&st));
                 if (fabs(z - Q->q[2]) > Q->cmax) { /* |dz| <= chord: a cheap rejection */
                     st += 3 * GOLDEN_GAMMA;
                     continue;
                 }
-                const double up = next_unit(&st), ut = next_unit(&st), uf = next_unit(&st);
-                const double ph = (col + up) * TWO_PI / n;
-                const double sth = sqrt((1.0 - z) * (1.0 + z));
-                const double s[3] = {sth * cos(ph), sth * sin(ph), z};
+                double s[3], ut, uf;
+                star_rest(lv, j, col, z, &st, s, &ut, &uf);
                 const double d0 = s[0] - Q->q[0], d1 = s[1] - Q->q[1], d2 = s[2] - Q->q[2];
                 const double chord2 = d0 * d0 + d1 * d1 + d2 * d2;
                 if (chord2 <= Q->c2max)
@@ -1134,9 +1171,71 @@ fail:
     return -1;
 }
 
+size_t umb_sky_materialise(umb_sky *sky, size_t max_bytes)
+{
+    if (sky->model != UMB_SKY_STARFIELD)
+        return 0;
+    /* First the counts (one draw per cell), then the stars. */
+    size_t total = 0, bytes = 0;
+    for (int k = 0; k < sky->nlevels; k++) {
+        const umb_sky_level *lv = &sky->level[k];
+        for (int j = 0; j < lv->rings; j++)
+            for (int col = 0; col < lv->ncell[j]; col++) {
+                uint64_t st;
+                total += (size_t)cell_stars(lv, j, col, &st);
+            }
+        bytes += ((size_t)lv->first[lv->rings] + 1) * sizeof(uint32_t);
+    }
+    if (total > UINT32_MAX || total > (max_bytes - (bytes < max_bytes ? bytes : max_bytes)) /
+                                          (5 * sizeof(double)) || bytes >= max_bytes)
+        return 0;
+    bytes += total * 5 * sizeof(double);
+    for (int k = 0; k < sky->nlevels; k++) {
+        umb_sky_level *lv = &sky->level[k];
+        const int64_t cells = lv->first[lv->rings];
+        size_t n = 0;
+        lv->cat_start = malloc(((size_t)cells + 1) * sizeof *lv->cat_start);
+        for (int pass = 0; pass < 2 && lv->cat_start; pass++) {
+            /* pass 0 counts this level's stars, pass 1 draws them */
+            if (pass == 1 && !(lv->cat = malloc((n ? n : 1) * 5 * sizeof *lv->cat)))
+                break;
+            size_t m = 0;
+            for (int j = 0; j < lv->rings; j++)
+                for (int col = 0; col < lv->ncell[j]; col++) {
+                    uint64_t st;
+                    const int count = cell_stars(lv, j, col, &st);
+                    if (pass == 0) {
+                        lv->cat_start[lv->first[j] + col] = (uint32_t)n;
+                        n += (size_t)count;
+                        continue;
+                    }
+                    for (int i = 0; i < count; i++, m++) {
+                        double *a = lv->cat + 5 * m, uf;
+                        const double z = star_z(lv, j, next_unit(&st));
+                        star_rest(lv, j, col, z, &st, a, &a[3], &uf);
+                        a[4] = draw_flux(lv, uf);
+                    }
+                }
+            lv->cat_start[cells] = (uint32_t)n;
+        }
+        if (!lv->cat) {
+            for (int q = 0; q <= k; q++) {
+                free(sky->level[q].cat);
+                free(sky->level[q].cat_start);
+                sky->level[q].cat = NULL;
+                sky->level[q].cat_start = NULL;
+            }
+            return 0;
+        }
+    }
+    return bytes;
+}
+
 void umb_sky_free(umb_sky *sky)
 {
     for (int k = 0; k < sky->nlevels; k++) {
+        free(sky->level[k].cat);
+        free(sky->level[k].cat_start);
         free(sky->level[k].zb);
         free(sky->level[k].ncell);
         free(sky->level[k].first);

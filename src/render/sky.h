@@ -89,6 +89,9 @@ typedef struct {
     double flux_lo, flux_hi;/* Y-irradiance, W m^-2; flux_hi = INFINITY for the top level */
     double mean_flux;       /* E[flux] of a star of this level */
     uint64_t key;           /* hash key of the level */
+    double *cat;            /* umb_sky_materialise: every star, 5 doubles (direction, colour
+                               and flux draws) in cell order; NULL: drawn at each lookup */
+    uint32_t *cat_start;    /* cell c's stars are cat[5 cat_start[c] ...  5 cat_start[c+1]) */
 } umb_sky_level;
 
 /* A mip level of the map: w x h texels, RGB interleaved ACEScg, row 0 = north (+z). */
@@ -152,6 +155,13 @@ void umb_sky_free(umb_sky *sky);
 
 /* 1 if the sky adds anything (NONE: 0, so escaped rays may stop early). */
 int umb_sky_active(const umb_sky *sky);
+
+/* Starfield: draws every star of the catalogue once into a table that the lookups then read
+ * instead of drawing the stars of each cell they visit (the same values, so the same bits):
+ * for a sky looked up many times (a sequence's frames). Only if the table takes at most
+ * max_bytes; returns its bytes, or 0 when not made (too large, out of memory, not a
+ * starfield: the lookups draw as before). Not thread-safe; call before the lookups. */
+size_t umb_sky_materialise(umb_sky *sky, size_t max_bytes);
 
 /* A ray's beam on the sky (its footprint, anisotropic): a Gaussian whose covariance in the
  * tangent plane at the ray's direction is S = u u^T + v v^T (u, v tangent vectors, rad;

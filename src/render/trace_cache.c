@@ -235,7 +235,7 @@ static void shrink(umb_trace_cache *tc)
     for (int k = 0; k < UMB_CH_COUNT; k++)
         if (tc->aov[k])
             bytes += (size_t)tc->scene.image.width * tc->scene.image.height * sizeof(float);
-    tc->bytes = bytes;
+    tc->bytes = bytes + tc->table_bytes;
 }
 
 /* ---------------------------------------------------------------------------------------- */

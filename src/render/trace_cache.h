@@ -71,7 +71,10 @@ typedef struct umb_trace_cache {
     int rows;
     umb_tc_row *row;
     size_t budget;              /* bytes the records may take */
-    size_t bytes;               /* bytes held (records' capacity, AOV planes, row table) */
+    size_t bytes;               /* bytes held (records' capacity, AOV planes, row table, the
+                                   tables below) */
+    size_t table_bytes;         /* the shading tables made for many frames (the starfield's
+                                   stars, umb_sky_materialise) */
     int failed;                 /* the budget was passed or an allocation failed: unusable */
     int complete;               /* one whole frame was recorded: frames may be shaded from it */
     void *ctx;                  /* render.c's shading context (tables), owned */
