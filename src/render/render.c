@@ -84,12 +84,22 @@ static void disk_emission(const render_ctx *c, const umb_camera_ray *cr,
  * was when its light left (1 M of coordinate time is one second of scene time). Every tracer
  * gives a disk hit its time when need_time is set; a hit without one has t_off = 0 and is
  * read at the render's own time. */
-static double emitted(const render_ctx *c, double t_base, double r, double azimuth, double t_off)
+static double emitted(const render_ctx *c, double t_base, const umb_turbulence_point *at,
+                      double azimuth, double t_off)
 {
     double t = t_base;
     if (c->turbulent && t > 0.0)
-        t *= umb_turbulence_factor(&c->turb, r, azimuth, c->time + t_off);
+        t *= umb_turbulence_factor_at(&c->turb, at, azimuth, c->time + t_off);
     return t;
+}
+
+/* Where the turbulence reads radius r (the part of its look-up that no time changes). */
+static void turbulence_point(const render_ctx *c, double r, umb_turbulence_point *at)
+{
+    if (c->turbulent)
+        umb_turbulence_point_of(&c->turb, r, at);
+    else
+        memset(at, 0, sizeof *at);
 }
 
 /* Where a ray's spectrum goes: pixel i of img (bins > 0) with weight w; img NULL: nowhere. */
@@ -199,7 +209,8 @@ static int slab_segment(void *ctx, const umb_layer_segment *s)
     /* Only a segment with weight and a temperature emits (the turbulence factor keeps a
      * temperature's sign, so g T > 0 at shading iff T > 0 here). */
     if (L->out && w > 0.0 && t_base > 0.0) {
-        const umb_tc_seg seg = {g, t_base, s->r, s->azimuth, s->time_valid ? s->t_emit : 0.0, w};
+        umb_tc_seg seg = {g, t_base, s->azimuth, s->time_valid ? s->t_emit : 0.0, w, {0, 0, 0}};
+        turbulence_point(c, s->r, &seg.at);
         seg_push(L->out, &seg);
     }
     return L->trans < SLAB_TRANS_MIN;
@@ -232,7 +243,7 @@ static void shade_slab(const render_ctx *c, const umb_tc_seg *seg, size_t n,
     slab_shade L = {c, spec, {0.0, 0.0, 0.0}, 0.0, 0.0};
     for (size_t k = 0; k < n; k++) {
         const umb_tc_seg *s = &seg[k];
-        const double t_obs = s->g * emitted(c, s->t_base, s->r, s->azimuth, s->t_off);
+        const double t_obs = s->g * emitted(c, s->t_base, &s->at, s->azimuth, s->t_off);
         if (t_obs > 0.0 && s->w > 0.0) {
             if (L.bw > 0.0 && fabs(t_obs - L.bt) > SLAB_MERGE * L.bt)
                 slab_flush(&L);
@@ -273,7 +284,7 @@ static int trace_ray(const render_ctx *c, const umb_camera_ray *cr, const umb_tr
             rec->kind = UMB_TC_THIN;
             disk_emission(c, cr, res, g, delta, &rec->t_base);
             rec->g = *g;
-            rec->r = res->r_hit;
+            turbulence_point(c, res->r_hit, &rec->at);
             rec->azimuth = res->hit_azimuth;
             rec->t_off = res->time_valid ? res->t_emit : 0.0;
         }
@@ -323,7 +334,7 @@ static void shade_ray(const render_ctx *c, const umb_tc_ray *rec, const umb_tc_s
         return;
     case UMB_TC_THIN: {
         rgba[3] = 1.0;
-        const double t_emit = emitted(c, rec->t_base, rec->r, rec->azimuth, rec->t_off);
+        const double t_emit = emitted(c, rec->t_base, &rec->at, rec->azimuth, rec->t_off);
         if (!(t_emit > 0.0) || !(rec->g > 0.0))
             return;
         /* I_nu / nu^3 is invariant: the observed spectrum is a blackbody at g T, nothing

@@ -264,8 +264,11 @@ static int ring_of(const umb_sky_level *lv, double z)
 }
 
 /* What is done with each star found near the query. */
+/* pre: the star's ln T and ln omega (star_colour) when the table holds them, else NULL. */
 typedef void (*star_fn)(void *ctx, const umb_sky *sky, int level, const double s[3],
-                        double chord2, double u_t, double flux);
+                        double chord2, double u_t, double flux, const double *pre);
+
+#define CAT_STRIDE 7 /* a table star: s[3], u_t, flux, ln T, ln omega */
 
 /* The geometry of a query, the same for every level: a cap of angle alpha around the unit
  * vector q (catalogue frame), and the chord within which stars are kept. */
@@ -343,15 +346,15 @@ static int visit_level(const umb_sky *sky, int k, const query *Q, star_fn fn, vo
             cells++;
             if (lv->cat) { /* the same stars, drawn once (umb_sky_materialise) */
                 const int64_t cell = lv->first[j] + col;
-                const double *a = lv->cat + 5 * (size_t)lv->cat_start[cell];
-                const double *b = lv->cat + 5 * (size_t)lv->cat_start[cell + 1];
-                for (; a < b; a += 5) {
+                const double *a = lv->cat + CAT_STRIDE * (size_t)lv->cat_start[cell];
+                const double *b = lv->cat + CAT_STRIDE * (size_t)lv->cat_start[cell + 1];
+                for (; a < b; a += CAT_STRIDE) {
                     if (fabs(a[2] - Q->q[2]) > Q->cmax)
                         continue;
                     const double d0 = a[0] - Q->q[0], d1 = a[1] - Q->q[1], d2 = a[2] - Q->q[2];
                     const double chord2 = d0 * d0 + d1 * d1 + d2 * d2;
                     if (chord2 <= Q->c2max)
-                        fn(ctx, sky, k, a, chord2, a[3], a[4]);
+                        fn(ctx, sky, k, a, chord2, a[3], a[4], a + 5);
                 }
                 continue;
             }
@@ -370,7 +373,7 @@ static int visit_level(const umb_sky *sky, int k, const query *Q, star_fn fn, vo
                 const double d0 = s[0] - Q->q[0], d1 = s[1] - Q->q[1], d2 = s[2] - Q->q[2];
                 const double chord2 = d0 * d0 + d1 * d1 + d2 * d2;
                 if (chord2 <= Q->c2max)
-                    fn(ctx, sky, k, s, chord2, ut, draw_flux(lv, uf));
+                    fn(ctx, sky, k, s, chord2, ut, draw_flux(lv, uf), NULL);
             }
         }
     }
@@ -614,17 +617,28 @@ typedef struct {
     double xyz[3];
 } rgb_ctx;
 
+/* A star's ln T and ln omega = ln(flux / Y of its unscaled blackbody). */
+static void star_colour(const umb_sky *sky, double u_t, double flux, double *lnT,
+                        double *ln_omega)
+{
+    *lnT = ln_temperature_of(u_t);
+    double l[3];
+    ln_xyz(sky, *lnT, l);
+    *ln_omega = log(flux) - l[1];
+}
+
 static void star_to_rgb(void *vctx, const umb_sky *sky, int level, const double s[3],
-                        double chord2, double u_t, double flux)
+                        double chord2, double u_t, double flux, const double *pre)
 {
     rgb_ctx *c = vctx;
     const double q = kernel_q(c->K, s, chord2);
     if (!kernel_inside(c->K, q, chord2))
         return; /* in the cap of the longer axis, outside the ellipse: no colour to compute */
-    const double lnT = ln_temperature_of(u_t);
-    double l[3];
-    ln_xyz(sky, lnT, l);
-    const double ln_omega = log(flux) - l[1];
+    double lnT, ln_omega;
+    if (pre)
+        lnT = pre[0], ln_omega = pre[1];
+    else
+        star_colour(sky, u_t, flux, &lnT, &ln_omega);
     add_star_xyz(sky, c->K, lnT, ln_omega, q, c->ln_scale + c->ln_keep[level], c->ln_nu,
                  c->xyz);
 }
@@ -1187,9 +1201,9 @@ size_t umb_sky_materialise(umb_sky *sky, size_t max_bytes)
         bytes += ((size_t)lv->first[lv->rings] + 1) * sizeof(uint32_t);
     }
     if (total > UINT32_MAX || total > (max_bytes - (bytes < max_bytes ? bytes : max_bytes)) /
-                                          (5 * sizeof(double)) || bytes >= max_bytes)
+                                          (CAT_STRIDE * sizeof(double)) || bytes >= max_bytes)
         return 0;
-    bytes += total * 5 * sizeof(double);
+    bytes += total * CAT_STRIDE * sizeof(double);
     for (int k = 0; k < sky->nlevels; k++) {
         umb_sky_level *lv = &sky->level[k];
         const int64_t cells = lv->first[lv->rings];
@@ -1197,7 +1211,7 @@ size_t umb_sky_materialise(umb_sky *sky, size_t max_bytes)
         lv->cat_start = malloc(((size_t)cells + 1) * sizeof *lv->cat_start);
         for (int pass = 0; pass < 2 && lv->cat_start; pass++) {
             /* pass 0 counts this level's stars, pass 1 draws them */
-            if (pass == 1 && !(lv->cat = malloc((n ? n : 1) * 5 * sizeof *lv->cat)))
+            if (pass == 1 && !(lv->cat = malloc((n ? n : 1) * CAT_STRIDE * sizeof *lv->cat)))
                 break;
             size_t m = 0;
             for (int j = 0; j < lv->rings; j++)
@@ -1210,10 +1224,11 @@ size_t umb_sky_materialise(umb_sky *sky, size_t max_bytes)
                         continue;
                     }
                     for (int i = 0; i < count; i++, m++) {
-                        double *a = lv->cat + 5 * m, uf;
+                        double *a = lv->cat + CAT_STRIDE * m, uf;
                         const double z = star_z(lv, j, next_unit(&st));
                         star_rest(lv, j, col, z, &st, a, &a[3], &uf);
                         a[4] = draw_flux(lv, uf);
+                        star_colour(sky, a[3], a[4], &a[5], &a[6]);
                     }
                 }
             lv->cat_start[cells] = (uint32_t)n;
@@ -1335,9 +1350,10 @@ typedef struct {
 } near_ctx;
 
 static void star_to_list(void *vctx, const umb_sky *sky, int level, const double s[3],
-                         double chord2, double u_t, double flux)
+                         double chord2, double u_t, double flux, const double *pre)
 {
     (void)chord2;
+    (void)pre;
     near_ctx *c = vctx;
     if (c->n < c->max) {
         umb_sky_star *st = &c->out[c->n];

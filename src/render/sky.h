@@ -89,9 +89,10 @@ typedef struct {
     double flux_lo, flux_hi;/* Y-irradiance, W m^-2; flux_hi = INFINITY for the top level */
     double mean_flux;       /* E[flux] of a star of this level */
     uint64_t key;           /* hash key of the level */
-    double *cat;            /* umb_sky_materialise: every star, 5 doubles (direction, colour
-                               and flux draws) in cell order; NULL: drawn at each lookup */
-    uint32_t *cat_start;    /* cell c's stars are cat[5 cat_start[c] ...  5 cat_start[c+1]) */
+    double *cat;            /* umb_sky_materialise: every star, 7 doubles (direction, colour
+                               and flux draws, ln T, ln omega) in cell order; NULL: drawn at
+                               each lookup */
+    uint32_t *cat_start;    /* cell c's stars are entries cat_start[c] .. cat_start[c+1] - 1 */
 } umb_sky_level;
 
 /* A mip level of the map: w x h texels, RGB interleaved ACEScg, row 0 = north (+z). */

@@ -35,13 +35,15 @@
 
 #include "render/render.h"
 #include "render/sky.h"
+#include "render/turbulence.h"
 
 enum { UMB_TC_NONE, UMB_TC_HORIZON, UMB_TC_THIN, UMB_TC_SLAB };
 
 typedef struct {
     double g, t_base;           /* thin disk: redshift and profile temperature at the hit, K */
-    double r, azimuth, t_off;   /* where it was emitted, and its emission time relative to the
+    double azimuth, t_off;      /* where it was emitted, and its emission time relative to the
                                    frame's (0 where the tracer gives none) */
+    umb_turbulence_point at;    /* its radius, as the turbulence reads it (when turbulent) */
     double alpha;               /* soft disk: coverage 1 - transmittance (1 on the horizon) */
     int kind;                   /* UMB_TC_* */
     int sky;                    /* 1: an umb_tc_sky follows for it (it escaped, with weight) */
@@ -49,8 +51,9 @@ typedef struct {
 } umb_tc_ray;
 
 typedef struct {
-    double g, t_base, r, azimuth, t_off;
+    double g, t_base, azimuth, t_off;
     double w;                   /* e^-tau_before (1 - e^-dtau) */
+    umb_turbulence_point at;
 } umb_tc_seg;
 
 typedef struct {

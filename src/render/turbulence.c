@@ -471,14 +471,19 @@ typedef struct {
     double w;
 } phases;
 
-static void eval(const umb_turbulence *t, double r, double phi, double time, phases *out)
+void umb_turbulence_point_of(const umb_turbulence *t, double r, umb_turbulence_point *p)
 {
     r = clamp_r(t, r);
-    int j0;
-    double fy;
-    row_of(t, (log(r) - t->ln_r_in) * t->rows_per_ln - 0.5, &j0, &fy);
-
+    row_of(t, (log(r) - t->ln_r_in) * t->rows_per_ln - 0.5, &p->j0, &p->fy);
     const double omega = 1.0 / (r * sqrt(r) + t->p.spin); /* rad / M */
+    p->adv = omega * t->advect;
+}
+
+static void eval_at(const umb_turbulence *t, const umb_turbulence_point *p, double phi,
+                    double time, phases *out)
+{
+    const int j0 = p->j0;
+    const double fy = p->fy;
     if (!isfinite(time))
         time = 0.0;
     const double x = time * t->inv_cycle;
@@ -492,7 +497,7 @@ static void eval(const umb_turbulence *t, double r, double phi, double time, pha
     th0 = TWO_PI * (th0 - ffloor(th0));
     th1 = TWO_PI * (th1 - ffloor(th1));
 
-    const double adv = omega * t->advect;
+    const double adv = p->adv;
     fetch_xy(t, (phi - adv * s0 + th0) * t->cols_per_rad - 0.5, j0, fy, out->c0);
     fetch_xy(t, (phi - adv * s1 + th1) * t->cols_per_rad - 0.5, j0, fy, out->c1);
     /* w_0 = sin^2(pi s_0): zero at phase 0's reset, one at phase 1's; w_1 = 1 - w_0 = sin^2(pi s_1)
@@ -514,12 +519,29 @@ static double table(const double *tab, double u)
     return tab[i] + u * (tab[i + 1] - tab[i]);
 }
 
+static void eval(const umb_turbulence *t, double r, double phi, double time, phases *out)
+{
+    umb_turbulence_point p;
+    umb_turbulence_point_of(t, r, &p);
+    eval_at(t, &p, phi, time, out);
+}
+
 double umb_turbulence_factor(const umb_turbulence *t, double r, double phi, double time)
 {
     if (!t->tex)
         return 1.0;
+    umb_turbulence_point p;
+    umb_turbulence_point_of(t, r, &p);
+    return umb_turbulence_factor_at(t, &p, phi, time);
+}
+
+double umb_turbulence_factor_at(const umb_turbulence *t, const umb_turbulence_point *p,
+                                double phi, double time)
+{
+    if (!t->tex)
+        return 1.0;
     phases ph;
-    eval(t, r, phi, time, &ph);
+    eval_at(t, p, phi, time, &ph);
     /* f^p = w g_0 + (1 - w) g_1, g_k = exp(lambda m_k) X_k^p / J(lambda), X_k = 1 - dust d_k:
      * each g_k has texture mean exactly 1 (J is its mean), so f^p does at every w, correlated
      * phases or not; lambda = lambda(w) keeps the contrast (lambda_of_w). */

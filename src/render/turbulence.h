@@ -115,6 +115,19 @@ double umb_turbulence_omega(const umb_turbulence *t, double r);
  * exactly 1 at every time (see above). */
 double umb_turbulence_factor(const umb_turbulence *t, double r, double phi, double time);
 
+/* What the factor takes from the radius alone (its texture row and advection rate): for a
+ * caller that reads one point at many times (a sequence's frames, render/trace_cache.h).
+ * umb_turbulence_factor(t, r, phi, time) is umb_turbulence_factor_at(t, &p, phi, time) with p
+ * from umb_turbulence_point_of(t, r, &p), to the bit. */
+typedef struct {
+    double fy, adv;     /* row fraction; Omega(r) time_scale C */
+    int j0;             /* texture row */
+} umb_turbulence_point;
+
+void umb_turbulence_point_of(const umb_turbulence *t, double r, umb_turbulence_point *p);
+double umb_turbulence_factor_at(const umb_turbulence *t, const umb_turbulence_point *p,
+                                double phi, double time);
+
 /* The two phases' channels, weighted w_0 and w_1 like the factor's phases, for callers that use
  * them otherwise (an absorption coefficient from the lanes, say): *m the log-temperature
  * fluctuation (zero mean; unit variance where one phase is alone), *d the lane depth in [0, 1].
