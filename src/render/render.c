@@ -1153,7 +1153,8 @@ static int render(const umb_scene *sc, int threads, umb_image *img, umb_progress
     img->exposure = umb_render_exposure(sc);
     if (rec && rec->budget > rec->bytes) {
         /* Frames shaded from the cache look the sky up again: its stars are drawn once. */
-        rec->table_bytes = umb_sky_materialise(&c.sky, (rec->budget - rec->bytes) / 2);
+        const size_t room = (rec->budget - rec->bytes) / 2, cap = (size_t)256 << 20;
+        rec->table_bytes = umb_sky_materialise(&c.sky, room < cap ? room : cap);
         rec->bytes += rec->table_bytes;
     }
     if (threads > 0)
