@@ -24,6 +24,8 @@ typedef enum {
     UMB_COMPRESSION_RLE, UMB_COMPRESSION_NONE
 } umb_compression;
 
+/* A new field must also be classified in umb_render_same_geodesics (render/trace_cache.c):
+ * whether sequences may shade a frame that changes it from another frame's traced rays. */
 typedef struct {
     struct {
         double spin;               /* a/M, [-1, 1]; 0 takes the Schwarzschild path */
