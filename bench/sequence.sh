@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # Benchmark: a sequence traced once and shaded per frame (docs/sequences.md) against one frame.
 # Usage: bench/sequence.sh UMBRA_RENDER SOURCE_DIR [REPEATS] [LARGE_FRAMES]
-#   1 frame and 12 frames of config/scenes/seed.yaml at 240x136, whole-process CPU seconds
-#   (user + sys of the render, bash's `time`), alternated REPEATS times (default 2), the
-#   smallest of each kept, and their ratio (the target: at most 2);
+#   1 frame (a single image) and 12 frames of config/scenes/seed.yaml at 240x136, whole-process
+#   CPU seconds (user + sys of the render, bash's `time`), alternated REPEATS times (default
+#   2), the smallest of each kept, and their ratio (the target: at most 2);
 #   then 1 and LARGE_FRAMES frames (default 4) at the scene's own 960x540, and the ratio of
 #   its 864 frames (36 s at 24 fps) to one frame, extrapolated from the measured per-frame
 #   cost: (cpu(1) + 863 (cpu(N) - cpu(1)) / (N - 1)) / cpu(1).
@@ -15,13 +15,15 @@ trap 'rm -rf "$out"' EXIT
 scene="$src/config/scenes/seed.yaml"
 TIMEFORMAT='%U %S'
 
-# cpu FRAMES ARGS...: CPU seconds of one run rendering frames 0..FRAMES-1
+# cpu FRAMES ARGS...: CPU seconds of one run rendering frames 0..FRAMES-1 (1: one image, no
+# sequence, so no cache is recorded)
 cpu() {
   local n="$1"; shift
-  local t
-  t=$( { time "$render" "$scene" -o "$out/f.####.exr" --frames "0-$((n - 1))" --quiet "$@" \
+  local t frames=()
+  ((n > 1)) && frames=(--frames "0-$((n - 1))")
+  t=$( { time "$render" "$scene" -o "$out/f.####.exr" "${frames[@]}" --quiet "$@" \
            >/dev/null 2>&1; } 2>&1 )
-  rm -f "$out"/f.*.exr
+  rm -f "$out"/f.*exr
   awk '{printf "%.3f", $1 + $2}' <<<"$t"
 }
 min() { awk -v a="$1" -v b="$2" 'BEGIN {print (b == "" || a + 0 < b + 0) ? a : b}'; }

@@ -343,7 +343,8 @@ static int render_one(const umb_scene *sc, const char *stats_path, int threads, 
     char *yaml = umb_scene_to_yaml(sc);
     progress_state ps = {!quiet && isatty(2), 0, 0.0};
     umb_image img;
-    if (umb_sequence_render(seq, sc, threads, quiet, &img, on_progress, &ps, err, sizeof err) != 0) {
+    if (umb_sequence_render(seq, sc, threads, quiet, &img, on_progress, &ps, err,
+                            sizeof err) != 0) {
         fprintf(stderr, "%s" PROG ": %s\n", ps.shown ? "\n" : "", err);
         free(yaml);
         return 1;
