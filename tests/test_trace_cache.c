@@ -66,7 +66,7 @@ static void run_sequence(const char *name, const char *const *sets, int nsets, s
         return;
     }
     umb_sequence seq;
-    umb_sequence_init(&seq, budget);
+    umb_sequence_init(&seq, budget, FRAMES);
     char err[1024];
     umb_image first;
     memset(&first, 0, sizeof first);
@@ -173,6 +173,22 @@ static void test_fallback(void)
     run_sequence("budget 0", NULL, 0, 0, state, reason);
     CHECK(state[0] == UMB_CACHE_TRACED && state[2] == UMB_CACHE_TRACED);
     CHECK(strstr(reason, "turns it off") != NULL);
+    /* A one-frame sequence records nothing. */
+    {
+        umb_scene one;
+        umb_sequence seq;
+        umb_image img;
+        char err[1024];
+        if (load(&one, NULL, 0) == 0) {
+            umb_sequence_init(&seq, UMB_CACHE_MEMORY_DEFAULT, 1);
+            CHECK(umb_sequence_render(&seq, &one, 1, 1, &img, NULL, NULL, err, sizeof err) == 0);
+            CHECK(img.cache.state == UMB_CACHE_TRACED && seq.tc == NULL &&
+                  strstr(img.cache.reason, "one-frame"));
+            umb_image_free(&img);
+            umb_sequence_free(&seq);
+            umb_scene_free(&one);
+        }
+    }
     /* The fixed part fits, the soft disk's segments do not: dropped while recording. */
     const char *soft[] = {"disk.thickness=0.15", "disk.opacity=3"};
     umb_scene sc;
@@ -235,7 +251,7 @@ static void test_same_geodesics(void)
     /* In a sequence: a frame whose camera moved is traced (and is that scene's image); the
      * next frame back on the recorded geometry is shaded again. */
     umb_sequence seq;
-    umb_sequence_init(&seq, UMB_CACHE_MEMORY_DEFAULT);
+    umb_sequence_init(&seq, UMB_CACHE_MEMORY_DEFAULT, 4);
     char err[1024];
     umb_image img, alone;
     CHECK(umb_sequence_render(&seq, &a, 1, 1, &img, NULL, NULL, err, sizeof err) == 0);

@@ -537,7 +537,7 @@ int main(int argc, char **argv)
          * spread over processes or machines by giving each its own --frames range. */
         char *pattern = sc.output.path;
         umb_sequence seq;
-        umb_sequence_init(&seq, cache_memory);
+        umb_sequence_init(&seq, cache_memory, frame_last - frame_first + 1);
         for (long f = frame_first; f <= frame_last && rc == 0; f++) {
             char path[4096], spath[4096];
             frame_path(pattern, f, path, sizeof path);

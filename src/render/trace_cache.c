@@ -240,10 +240,11 @@ static void shrink(umb_trace_cache *tc)
 
 /* ---------------------------------------------------------------------------------------- */
 
-void umb_sequence_init(umb_sequence *s, size_t budget)
+void umb_sequence_init(umb_sequence *s, size_t budget, long frames)
 {
     memset(s, 0, sizeof *s);
     s->budget = budget;
+    s->frames = frames;
 }
 
 void umb_sequence_free(umb_sequence *s)
@@ -252,7 +253,7 @@ void umb_sequence_free(umb_sequence *s)
     s->tc = NULL;
 }
 
-/* Marks img as traced on its own for s->reason, and says so once on stderr. */
+/* Marks img as traced on its own for s->reason, and says so once on stderr (unless quiet). */
 static void traced_alone(umb_sequence *s, int quiet, umb_image *img)
 {
     img->cache.state = UMB_CACHE_TRACED;
@@ -288,6 +289,13 @@ int umb_sequence_render(umb_sequence *s, const umb_scene *sc, int threads, int q
         return rc;
     }
     s->tried = 1;
+    if (s->frames <= 1) { /* no later frame to shade: nothing worth recording, nothing to say */
+        snprintf(s->reason, sizeof s->reason, "a one-frame sequence has no frame to shade");
+        const int rc = umb_render(sc, threads, img, progress, ctx, err, errlen);
+        if (rc == 0)
+            traced_alone(s, 1, img);
+        return rc;
+    }
     const size_t need = umb_trace_cache_bytes(sc);
     size_t with_render;
     char a[32], b[32], e[sizeof s->reason];

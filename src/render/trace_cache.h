@@ -129,6 +129,7 @@ int umb_render_cached(const umb_trace_cache *tc, const umb_scene *sc, int thread
 
 typedef struct {
     size_t budget;              /* --cache-memory */
+    long frames;                /* frames in the sequence (one: nothing to record) */
     umb_trace_cache *tc;        /* the recording, once made and complete */
     int tried;                  /* a recording was tried */
     int told;                   /* the fallback was said on stderr */
@@ -136,7 +137,7 @@ typedef struct {
     char reason[320];           /* why frames are traced one by one ("" while the cache serves) */
 } umb_sequence;
 
-void umb_sequence_init(umb_sequence *s, size_t budget);
+void umb_sequence_init(umb_sequence *s, size_t budget, long frames);
 void umb_sequence_free(umb_sequence *s);
 
 /* Renders frame scene sc of the sequence s (s NULL: umb_render, a single image). quiet: no
