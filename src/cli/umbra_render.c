@@ -21,6 +21,7 @@
 #include "io/outfile.h"
 #include "physics/colour.h"
 #include "render/render.h"
+#include "render/trace_cache.h"
 #include "scene/scene.h"
 #include "umbra_version.h"
 
@@ -30,7 +31,7 @@ static void usage(FILE *out)
 {
     fprintf(out,
             "usage: " PROG " SCENE.yaml [-o OUT.exr] [--set key=value ...] [--stats FILE.json]\n"
-            "                    [--threads N] [--frames LIST] [--quiet]\n"
+            "                    [--threads N] [--frames LIST] [--cache-memory SIZE] [--quiet]\n"
             "       " PROG " --keys      print every scene key (Markdown table)\n"
             "       " PROG " --channels  print every output channel (Markdown table)\n"
             "       " PROG " --version\n"
@@ -128,6 +129,7 @@ static int write_stats(umb_outfile *out, const umb_scene *sc, const umb_image *i
                "\"extra_rays\": %lld},\n",
             img->sky_beams[0], img->sky_beams[1], img->sky_beams[2], img->sky_beam_rays);
     fprintf(f, "  \"exposure\": %.17g,\n", img->exposure);
+    umb_sequence_print_stats(f, img);
     const umb_error_estimate *e = &img->error;
     if (e->pixels > 0) {
         fprintf(f, "  \"error_estimate\": {\n    \"reference\": \"%s\",\n    \"pixels\": %d,\n"
@@ -510,15 +512,17 @@ static int publish(const umb_scene *sc, const umb_image *img, const char *yaml,
     return 0;
 }
 
-/* Renders the scene once to sc->output.path (and the stats file), with the summary lines. */
+/* Renders the scene once to sc->output.path (and the stats file), with the summary lines;
+ * a sequence's frame (fi) through its trace cache (seq NULL: a single image). */
 static int render_one(const umb_scene *sc, const char *stats_path, const frame_info *fi,
-                      int threads, int quiet)
+                      int threads, int quiet, umb_sequence *seq)
 {
     char err[2048];
     char *yaml = umb_scene_to_yaml(sc);
     progress_state ps = {!quiet && isatty(2), 0, 0.0};
     umb_image img;
-    if (umb_render(sc, threads, &img, on_progress, &ps, err, sizeof err) != 0) {
+    if (umb_sequence_render(seq, sc, threads, quiet, &img, on_progress, &ps, err,
+                            sizeof err) != 0) {
         fprintf(stderr, "%s" PROG ": %s\n", ps.shown ? "\n" : "", err);
         free(yaml);
         return 1;
@@ -549,6 +553,7 @@ static int render_one(const umb_scene *sc, const char *stats_path, const frame_i
             format_error(&img, text, sizeof text);
             fprintf(stderr, PROG ": error estimate %s (%.3f s)\n", text, img.error.seconds);
         }
+        umb_sequence_print_summary(stderr, PROG, &img);
     }
     umb_image_free(&img);
     free(yaml);
@@ -597,7 +602,7 @@ static int check_outputs(const umb_scene *sc, const char *scene_path, const char
 /* One frame of a sequence: the scene at the frame's time (every keyframed key evaluated there),
  * written to the frame's numbered EXR and stats file. The one place a frame is rendered. */
 static int render_frame(umb_scene *sc, const char *pattern, const char *stats_pattern, long f,
-                        int threads, int quiet)
+                        int threads, int quiet, umb_sequence *seq)
 {
     char path[4096], spath[4096];
     const int digits = frame_digits(pattern);
@@ -608,7 +613,7 @@ static int render_frame(umb_scene *sc, const char *pattern, const char *stats_pa
     umb_scene_at_time(sc, fi.time);
     char *keep = sc->output.path;
     sc->output.path = path;
-    const int rc = render_one(sc, stats_pattern ? spath : NULL, &fi, threads, quiet);
+    const int rc = render_one(sc, stats_pattern ? spath : NULL, &fi, threads, quiet, seq);
     sc->output.path = keep;
     return rc;
 }
@@ -620,6 +625,7 @@ int main(int argc, char **argv)
     int threads = 0, quiet = 0;
     frame_list frames = {NULL, 0};
     int sequence = 0;
+    size_t cache_memory = UMB_CACHE_MEMORY_DEFAULT;
     /* at most one --set per argument: sized by argc, on the stack, so no exit path leaks it */
     const char *sets[argc > 0 ? argc : 1];
     int nsets = 0;
@@ -669,6 +675,13 @@ int main(int argc, char **argv)
                 return 2;
             }
             sequence = 1;
+        } else if (!strcmp(a, "--cache-memory")) {
+            if (!more) goto missing;
+            if (umb_sequence_parse_budget(argv[++i], &cache_memory, err, sizeof err) != 0) {
+                fprintf(stderr, PROG ": %s\n", err);
+                free(frames.f);
+                return 2;
+            }
         } else if (!strcmp(a, "-q") || !strcmp(a, "--quiet")) {
             quiet = 1;
         } else if (a[0] == '-' && a[1]) {
@@ -712,13 +725,16 @@ int main(int argc, char **argv)
 
     int rc = 0;
     if (!sequence) {
-        rc = render_one(&sc, stats_path, NULL, threads, quiet);
+        rc = render_one(&sc, stats_path, NULL, threads, quiet, NULL);
     } else {
         /* A sequence: frame f is scene time f / fps; frames are independent, so they can be
          * spread over processes or machines by giving each its own --frames list. */
         const char *pattern = sc.output.path;
+        umb_sequence seq;
+        umb_sequence_init(&seq, cache_memory, frames.n);
         for (long k = 0; k < frames.n && rc == 0; k++)
-            rc = render_frame(&sc, pattern, stats_path, frames.f[k], threads, quiet);
+            rc = render_frame(&sc, pattern, stats_path, frames.f[k], threads, quiet, &seq);
+        umb_sequence_free(&seq);
     }
     free(frames.f);
     umb_scene_free(&sc);
