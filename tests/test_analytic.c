@@ -20,6 +20,8 @@
 #include "physics/analytic.h"
 #include "physics/constants.h"
 #include "physics/geodesic.h"
+#include "physics/kerr.h"
+#include "physics/kerr_exact.h"
 #include "physics/schwarzschild.h"
 
 static umb_trace_opts opts(umb_integrator m, int disk, double r_in, double r_out)
@@ -361,75 +363,106 @@ static void test_random_against_dopri5(void)
 /* An independent emission time: quadrature over u, leg by leg.                              */
 
 /* On a leg moving in (s = +1) or out (s = -1), T = t + s r_* has
- * |dT/du| = b / ((1 + b sqrt f) sqrt f), f = 2u^3 - u^2 + 1/b^2 = (du/dphi)^2. A leg that ends at (or before) a turning point u_t,
- * a root of f, is mapped by u = u_t - (u_t - lo)(1 - v)^2 with f = (u - u_t) Q(u) by synthetic
- * division, so the 1/sqrt(f) leaves the integrand exactly. */
-typedef struct {
-    double b, lo, ut, q[3]; /* q: Q = q2 u^2 + q1 u + q0 */
-} ut_leg;
-
+ * |dT/du| = b / ((1 + b sqrt f) sqrt f), f = 2u^3 - u^2 + 1/b^2 = (du/dphi)^2. A leg that ends
+ * at (or before) a turning point u_t, a root of f, is mapped by u = u_t - (u_t - lo) om^2 with
+ * f = (u - u_t) Q(u) by synthetic division, so the 1/sqrt(f) leaves the integrand exactly. Near
+ * the critical b the other root of the pair (or, for b < sqrt 27, the near-zero minimum of f at
+ * u = 1/3) makes the integrand a narrow peak ~1/sqrt(gap + x^2): the panels are graded
+ * geometrically toward it (8-point Gauss-Legendre on each). There f and Q are small
+ * differences of O(1) terms: both are written around u = 1/3, f(1/3 + x) = c + x^2 (1 + 2x),
+ * c = 1/b^2 - 1/27 = -(b^2 - 27)/(27 b^2) with b^2 - 27 by one fma, and
+ * Q = (x + x_t) + 2 (x^2 + x x_t + x_t^2), so that they keep their relative precision. */
 static double f_orbit(double b, double u)
 {
-    return (2.0 * u - 1.0) * u * u + 1.0 / (b * b);
+    const double x = u - 1.0 / 3.0, c = -fma(b, b, -27.0) / (27.0 * b * b);
+    return c + x * x * (1.0 + 2.0 * x);
 }
 
-/* int |dT| over the leg from lo toward u_t (ut = 0: no turning point, to hi) up to u_end */
-static double leg_quadrature(double b, double lo, double ut, double u_end)
+typedef struct {
+    double b, lo, ut, span, xt, u_end;
+} leg;
+
+/* |dT/dom| (turning-point map, om in (0, 1]) or |dT/du| (no turning point) */
+static double leg_integrand(const leg *l, double x)
+{
+    if (l->ut != 0.0) {
+        const double xu = l->xt - l->span * x * x; /* u - 1/3 */
+        const double mq = fabs((xu + l->xt) + 2.0 * (xu * xu + xu * l->xt + l->xt * l->xt));
+        const double sf = x * sqrt(fabs(l->span) * mq);
+        return l->b / (1.0 + l->b * sf) * 2.0 * sqrt(fabs(l->span) / mq);
+    }
+    const double sf = sqrt(f_orbit(l->b, x));
+    return l->b / ((1.0 + l->b * sf) * sf);
+}
+
+/* int over [c, far] (either order; the result is the integral from min to max) with panels
+ * graded geometrically toward c, down to 1e-15 of the span, the rest one panel */
+static double graded(const leg *l, double c, double far)
 {
     static const double x[4] = {0.1834346424956498, 0.5255324099163290, 0.7966664774136267,
                                 0.9602898564975363};
     static const double w[4] = {0.3626837833783620, 0.3137066458778873, 0.2223810344533745,
                                 0.1012285362903763};
-    const double q2 = 2.0, q1 = -1.0 + ut * q2, q0 = ut * q1; /* f / (u - u_t) */
-    const double span = ut - lo;
-    const double vmax = ut != 0.0 ? 1.0 - sqrt(fmax(0.0, (ut - u_end) / span)) : 1.0;
-    const int panels = 512;
-    double sum = 0.0;
-    for (int p = 0; p < panels; p++) {
-        const double m = vmax * (p + 0.5) / panels, h = 0.5 * vmax / panels;
-        for (int k = 0; k < 8; k++) {
-            const double v = m + (k < 4 ? -1.0 : 1.0) * h * x[k % 4];
-            double sf, du_over_sf;
-            if (ut != 0.0) {
-                const double om = 1.0 - v, u = ut - span * om * om;
-                const double mq = fabs((q2 * u + q1) * u + q0);
-                sf = om * sqrt(fabs(span) * mq);
-                du_over_sf = 2.0 * sqrt(fabs(span) / mq);
-            } else {
-                const double u = lo + (u_end - lo) * v;
-                sf = sqrt(f_orbit(b, u));
-                du_over_sf = fabs(u_end - lo) / sf;
-            }
-            sum += h * w[k % 4] * b / (1.0 + b * sf) * du_over_sf;
-        }
+    const double span = far - c;
+    if (span == 0.0)
+        return 0.0;
+    double sum = 0.0, hi = 1.0;
+    for (int k = 0; hi > 0.0; k++) {
+        const double lo = hi > 1e-15 ? 0.85 * hi : 0.0;
+        const double m = c + span * 0.5 * (hi + lo), h = 0.5 * span * (hi - lo);
+        for (int i = 0; i < 8; i++)
+            sum += fabs(h) * w[i % 4] * leg_integrand(l, m + (i < 4 ? -1.0 : 1.0) * h * x[i % 4]);
+        hi = lo;
     }
     return sum;
 }
 
-/* The first root of f from u going in direction dir (+1 up, -1 down), or 0 if none before u = 1/2
- * or u = 0: a scan, then bisection. */
+/* int |dT| over the leg from lo toward u_t (ut = 0: no turning point) up to u_end */
+static double leg_quadrature(double b, double lo, double ut, double u_end)
+{
+    leg l = {b, lo, ut, ut - lo, ut - 1.0 / 3.0, u_end};
+    if (ut != 0.0) {
+        /* om from 1 (u = lo) down to om_end (u = u_end); the peak is at om = 0 */
+        const double om_end = sqrt(fmax(0.0, (ut - u_end) / (ut - lo)));
+        return om_end > 0.0 ? graded(&l, om_end, 1.0) : graded(&l, 0.0, 1.0);
+    }
+    const double a = fmin(lo, u_end), c = fmax(lo, u_end);
+    const double um = fmin(fmax(1.0 / 3.0, a), c); /* the least f on [a, c] */
+    return graded(&l, um, a) + graded(&l, um, c);
+}
+
+/* The roots of f in (0, 1/2) for b > sqrt 27 (u2 < 1/3 < u3), by bisection on the brackets
+ * that f's extrema give (f(0) = f(1/2) = 1/b^2 > 0, f(1/3) = 1/b^2 - 1/27 < 0); 0 and 0 if
+ * there are none. */
+static void roots_f(double b, double *u2, double *u3)
+{
+    *u2 = *u3 = 0.0;
+    if (!(f_orbit(b, 1.0 / 3.0) < 0.0))
+        return;
+    for (int j = 0; j < 2; j++) {
+        double lo = j == 0 ? 0.0 : 1.0 / 3.0, hi = j == 0 ? 1.0 / 3.0 : 0.5;
+        for (int it = 0; it < 200; it++) {
+            const double m = 0.5 * (lo + hi);
+            if ((f_orbit(b, m) > 0.0) == (j == 0))
+                lo = m;
+            else
+                hi = m;
+        }
+        *(j == 0 ? u2 : u3) = 0.5 * (lo + hi);
+    }
+}
+
+/* The first root of f from u going in direction dir (+1 up, -1 down), or 0 if none before
+ * u = 1/2 or u = 0. */
 static double next_root(double b, double u, int dir)
 {
-    double a = u, c = u;
-    for (;;) {
-        const double next = c + dir * 1e-4;
-        if (next >= 0.5 || next <= 0.0)
-            return 0.0;
-        if (f_orbit(b, next) <= 0.0) {
-            c = next;
-            break;
-        }
-        a = next;
-        c = next;
-    }
-    for (int it = 0; it < 200; it++) {
-        const double m = 0.5 * (a + c);
-        if (f_orbit(b, m) > 0.0)
-            a = m;
-        else
-            c = m;
-    }
-    return 0.5 * (a + c);
+    double u2, u3;
+    roots_f(b, &u2, &u3);
+    if (u2 == 0.0)
+        return 0.0;
+    if (u < 1.0 / 3.0) /* scattering region u <= u2 */
+        return dir > 0 ? u2 : 0.0;
+    return dir < 0 ? u3 : 0.0; /* trapped region u >= u3 */
 }
 
 static double tortoise_u(double u)
@@ -512,6 +545,115 @@ static void test_time(void)
            worst_rk4, with_rk4);
 }
 
+/* The static observer at (r, theta) of the Kerr tests (kerr.h's ZAMO at a = 0; r = 0: the
+ * distant camera, with screen coordinates n[0] = alpha, n[1] = beta) as an orbit-plane ray. */
+static umb_ray schw_camera(double r, double th, const double n[3])
+{
+    const double er[3] = {sin(th), 0.0, cos(th)}, eth[3] = {cos(th), 0.0, -sin(th)};
+    const double eph[3] = {0.0, 1.0, 0.0};
+    umb_ray ray;
+    ray.radial = 0;
+    if (r == 0.0) { /* as test_kerr_exact.c's schw_from_screen */
+        const double b = hypot(n[0], n[1]);
+        for (int i = 0; i < 3; i++)
+            ray.ex[i] = er[i], ray.ey[i] = (n[0] * eph[i] - n[1] * eth[i]) / b;
+        ray.u0 = 0.0, ray.w0 = 1.0 / b, ray.b = b;
+        return ray;
+    }
+    const double st = hypot(n[1], n[2]), lapse = sqrt(1.0 - 2.0 / r);
+    for (int i = 0; i < 3; i++)
+        ray.ex[i] = er[i], ray.ey[i] = (n[1] * eth[i] + n[2] * eph[i]) / st;
+    ray.u0 = 1.0 / r;
+    ray.b = r * st / lapse;
+    ray.w0 = -ray.u0 * lapse * n[0] / st;
+    return ray;
+}
+
+/* The emission time on a broad sample against the quadrature over u: pinhole cameras from
+ * just outside the horizon (inside the photon sphere) to 1e5 M and the distant camera, b
+ * grazing the critical value from both sides (to 1e-12 relative), disks that take orders 0-3;
+ * and the Kerr closed form at a = 1e-9 (umb_kx_trace) on the same rays, which must join it
+ * continuously. */
+static void test_time_broad(void)
+{
+    static const double radii[] = {0.0, 2.02, 2.3, 2.7, 2.95, 2.999, 3.001, 3.5, 6.0, 30.0, 1e3, 1e5};
+    static const double disks[][2] = {{2.0, 1e4}, {2.0, 3.3}, {3.3, 5.0}, {6.0, 20.0}};
+    const int nr = (int)(sizeof radii / sizeof radii[0]);
+    int compared = 0, orders[4] = {0, 0, 0, 0}, grazing = 0, inside = 0, with_kerr = 0;
+    double worst = 0.0, worst_kerr = 0.0;
+    for (int i = 0; i < 6000; i++) {
+        const double r = radii[i % nr], th = (2.0 + 176.0 * urand()) * UMB_PI / 180.0;
+        double n[3];
+        const int graze = (i / nr) % 3 == 0;
+        const double bc = UMB_SCHW_B_CRIT;
+        /* grazing: b = b_c (1 +- 10^-k), k in [2, 12] */
+        const double bg = bc * (1.0 + (urand() < 0.5 ? -1.0 : 1.0) * pow(10.0, -2.0 - 10.0 * urand()));
+        if (r == 0.0) {
+            const double b = graze ? bg : 12.0 * urand(), ang = 2.0 * UMB_PI * urand();
+            n[0] = b * cos(ang), n[1] = b * sin(ang), n[2] = 0.0;
+        } else {
+            double sp = 2.0 * urand() - 1.0; /* sin of the angle from the radial */
+            if (graze)
+                sp = fmin(1.0, bg * sqrt(1.0 - 2.0 / r) / r);
+            const double cp = (urand() < 0.5 ? -1.0 : 1.0) * sqrt(fmax(0.0, 1.0 - sp * sp));
+            const double ang = 2.0 * UMB_PI * urand();
+            n[0] = cp, n[1] = sp * cos(ang), n[2] = sp * sin(ang);
+        }
+        const umb_ray ray = schw_camera(r, th, n);
+        const double *dk = disks[(i / 7) % 4];
+        umb_trace_opts o = opts(UMB_INTEGRATOR_ANALYTIC, 1, dk[0], dk[1]);
+        o.need_time = 1;
+        umb_trace_result a;
+        umb_trace(&ray, &o, &a);
+        if (a.hit != UMB_HIT_DISK)
+            continue;
+        CHECK(a.time_valid && isfinite(a.t_emit));
+        const double tq = time_over_u(&ray, &a);
+        const double err = fabs(a.t_emit - tq) / fmax(1.0, fabs(tq));
+        if (!(err <= 1e-9))
+            fprintf(stderr, "time: r0 %.17g b %.17g w0 %.17g order %d r_hit %.17g: t %.17g, "
+                    "quadrature %.17g\n", r, ray.b, ray.w0, a.order, a.r_hit, a.t_emit, tq);
+        CHECK(err <= 1e-9);
+        worst = fmax(worst, err);
+        compared++;
+        orders[a.order < 3 ? a.order : 3]++;
+        grazing += fabs(ray.b / bc - 1.0) < 1e-6;
+        inside += r > 0.0 && r < 3.0;
+        /* the Kerr closed form at small spin: the difference must be linear in a (the
+         * response at a = 1e-9 that at 1e-6, to 1% plus the 1e-9 floor of the comparison),
+         * with no jump at a -> 0; checked where a = 1e-6 is still in the linear regime (it
+         * moves t by less than 1e-4 relative: near the critical curve the winding amplifies
+         * the spin's effect, by ~1e8 at 1e-9 of it), away from a start at a turning point */
+        double dt[2];
+        int ok = 1;
+        for (int e = 0; e < 2 && ok; e++) {
+            const double as = e == 0 ? 1e-6 : 1e-9;
+            umb_kerr_ray kr;
+            const int rc = r == 0.0 ? umb_kerr_ray_distant(as, th, n[0], n[1], &kr)
+                                    : umb_kerr_ray_zamo(as, r, th, n, &kr);
+            umb_trace_result k;
+            ok = rc == 0 && umb_kx_trace(&kr, &o, &k, NULL) == 0 && k.hit == UMB_HIT_DISK &&
+                 k.order == a.order && k.time_valid;
+            dt[e] = ok ? k.t_emit - a.t_emit : 0.0;
+        }
+        if (!ok || !(fabs(dt[0]) < 1e-4 * fmax(1.0, fabs(a.t_emit))) || ray.w0 == 0.0)
+            continue; /* (a camera at a turning point: t has a square-root branch in a) */
+        with_kerr++;
+        const double ek = fabs(dt[1] - 1e-3 * dt[0]) / fmax(1.0, fabs(a.t_emit));
+        worst_kerr = fmax(worst_kerr, ek);
+        if (!(ek <= 1e-9 + 0.01e-3 * fabs(dt[0])))
+            fprintf(stderr, "kerr: r0 %.17g b %.17g order %d: t %.17g, shift at a = 1e-6 %.3g, at 1e-9 %.3g\n", r, ray.b, a.order, a.t_emit, dt[0], dt[1]);
+        CHECK(ek <= 1e-9 + 0.01e-3 * fabs(dt[0]));
+    }
+    CHECK(compared > 1000 && grazing > 300 && inside > 300 && with_kerr > 0.8 * compared);
+    CHECK(orders[0] > 100 && orders[1] > 50 && orders[2] > 20 && orders[3] > 10);
+    printf("time, broad: %d disk hits (orders 0-3+: %d %d %d %d; %d grazing b to 1e-6, %d from "
+           "inside the photon sphere), worst |dt|/max(1, |t|) %.2g against the quadrature; "
+           "the Kerr closed form at a = 1e-9 off its linear response by %.2g (%d hits)\n",
+           compared, orders[0], orders[1], orders[2], orders[3], grazing, inside, worst,
+           worst_kerr, with_kerr);
+}
+
 static void test_semantics(void)
 {
     /* Radial rays (handled by geodesic.c; also by the analytic entry point itself). */
@@ -577,6 +719,7 @@ int main(void)
     test_disk_radius();
     test_random_against_dopri5();
     test_time();
+    test_time_broad();
     test_semantics();
     CHECK_DONE();
 }

@@ -52,6 +52,7 @@
 
 #include "physics/constants.h"
 #include "physics/elliptic.h"
+#include "physics/kerr_exact.h"
 #include "physics/schwarzschild.h"
 
 #define SQRT3 1.7320508075688772935
@@ -71,6 +72,7 @@ typedef struct {
     double d21, d31, d32;     /* u2 - u1, u3 - u1, u3 - u2 */
     double half_minus_u3;     /* 1/2 - u3, without cancellation */
     double aj;                /* PLUNGE: A = |u1 - (m + i n)| */
+    double pm, pn;            /* PLUNGE: the pair m +- i n */
     long evals;
 } orbit;
 
@@ -109,6 +111,7 @@ static void setup_complex_roots(orbit *o, double b, double delta)
     const double n = SQRT3 / 12.0 * tau * (2.0 + tau) / t; /* (sqrt3/2)(A - B) */
     const double mu = 0.25 - 1.5 * o->u1;                   /* Re(pair) - u1 = 1/4 - 3 u1/2 */
     o->aj = hypot(mu, n);
+    o->pm = o->u1 + mu, o->pn = n;
     o->m = (o->aj + mu) / (2.0 * o->aj);
     o->m1 = n * n / (2.0 * o->aj * (o->aj + mu)); /* (A - mu)/(2A) without cancellation */
     o->s = sqrt(2.0 * o->aj);
@@ -163,44 +166,6 @@ static double radius_at(orbit *o, double w, double *dudw)
         *dudw = 2.0 * o->aj * sn * dn / ((1.0 + cn) * (1.0 + cn));
         return o->u1 + o->aj * (1.0 - cn) / (1.0 + cn);
     }
-}
-
-/* ---------------------------------------------------------------------------------------- */
-/* The emission time                                                                         */
-
-/* The tortoise radius r_* = r + 2 ln(r/2 - 1) at u = 1/r (as geodesic.c). */
-static double tortoise_u(double u)
-{
-    return 1.0 / u + 2.0 * log((1.0 - 2.0 * u) / (2.0 * u));
-}
-
-/* Ten-point Gauss-Legendre nodes and weights on [-1, 1], the positive half (Abramowitz and
- * Stegun, table 25.4). */
-static const double GL_X[5] = {0.1488743389816312, 0.4333953941292472, 0.6794095682990244,
-                               0.8650633666889845, 0.9739065285171717};
-static const double GL_W[5] = {0.2955242247147529, 0.2692667193099963, 0.2190863625159820,
-                               0.1494513491505806, 0.0666713443086881};
-#define TIME_PANEL 2.0 /* longest panel, rad of phi */
-
-/* The integral of b / (1 + b |u'|) over phi in [pa, pb] of the ray (see umb_trace_analytic). */
-static double leg_time(orbit *o, double b, int sgn, double w_start, double pa, double pb)
-{
-    const double len = pb - pa;
-    if (!(len > 0.0))
-        return 0.0;
-    const int panels = (int)ceil(len / TIME_PANEL);
-    const double h = len / panels;
-    double sum = 0.0;
-    for (int j = 0; j < panels; j++) {
-        const double mid = pa + (j + 0.5) * h;
-        for (int i = 0; i < 10; i++) {
-            const double phi = mid + (i < 5 ? -0.5 : 0.5) * h * GL_X[i % 5];
-            double dudw;
-            (void)radius_at(o, w_start + sgn * o->s * phi, &dudw);
-            sum += GL_W[i % 5] * b / (1.0 + b * fabs(o->s * dudw)); /* u' = sgn s du/dw */
-        }
-    }
-    return 0.5 * h * sum;
 }
 
 void umb_trace_analytic(const umb_ray *ray, const umb_trace_opts *opts, umb_trace_result *res)
@@ -364,27 +329,25 @@ void umb_trace_analytic(const umb_ray *ray, const umb_trace_opts *opts, umb_trac
         const double wphi = sgn * o.s * dudw_hit;
         res->drift = fabs(b * b * (wphi * wphi + u_hit * u_hit * (1.0 - 2.0 * u_hit)) - 1.0);
         if (opts->need_time) {
-            /* Coordinate time of flight, leg by leg. With dt/dphi = 1/(b u^2 f), f = 1 - 2u,
-             * and d(r_*)/dphi = -w/(u^2 f), on a leg moving in (s = +1) or out (s = -1)
-             * T = t + s r_* obeys dT/dphi = (1/b - s w)/(u^2 f) = b / (1 + b|w|) by the first
-             * integral: bounded by b, and analytic in phi along the leg (the Binet driver's
-             * dG/dphi on the way in), so Gauss-Legendre on panels of at most 2 rad converges
-             * fast (1e-12 M against dopri5 at 1e-14 in the tests). Then
-             *     t = sum over legs of [int b/(1 + b|w|) dphi - s (r_*(end) - r_*(start))],
-             * r_*(start) of a start at infinity dropped (a plane wavefront, as geodesic.c). */
-            const int turned = phi_turn > 0.0 && phi_turn < phi_hit;
-            const double u_turn = o.kind == ORB_SCATTER ? o.u2 : o.u3;
-            const double s1 = sgn;
-            const double p1 = turned ? phi_turn : phi_hit, u1 = turned ? u_turn : u_hit;
-            double t = leg_time(&o, b, sgn, w_start, 0.0, p1) - s1 * tortoise_u(u1);
-            if (u0in > 0.0)
-                t += s1 * tortoise_u(u0in);
-            if (turned) /* the second leg, the other way: s = -s1 */
-                t += leg_time(&o, b, sgn, w_start, phi_turn, phi_hit) +
-                     s1 * (tortoise_u(u_hit) - tortoise_u(u_turn));
-            if (isfinite(t)) {
-                res->t_emit = -t; /* emitted a time t before it is received */
-                res->time_valid = 1;
+            /* The coordinate time of flight in closed form: kerr_exact.c's at a = 0, where t
+             * is a purely radial integral in Mino time and the Mino time of the hit is phi / b
+             * (kerr_exact.h, umb_kx_radial_init), on this orbit's roots: R(r) = r^4 b^2 f(1/r)
+             * has the roots 0 and 1/u of those of f (lambda = b, eta = 0). */
+            umb_kx_roots ro;
+            ro.r1 = 1.0 / o.u1, ro.r2 = 0.0;
+            if (o.kind == ORB_PLUNGE) { /* 1/(m +- i n) = (m -+ i n)/(m^2 + n^2) */
+                const double q = o.pm * o.pm + o.pn * o.pn;
+                ro.cls = UMB_KX_COMPLEX2, ro.r3 = o.pm / q, ro.r4 = o.pn / q;
+            } else {
+                ro.cls = UMB_KX_TURN, ro.r3 = 1.0 / o.u3, ro.r4 = 1.0 / o.u2;
+            }
+            umb_kx_orbit ko;
+            if (umb_kx_radial_init(&ko, 0.0, b, 0.0, &ro, u0, sgn > 0 ? 1 : 0, UMB_KX_TIME) == 0) {
+                const double t = umb_kx_radial_time(&ko, phi_hit / b);
+                if (isfinite(t)) {
+                    res->t_emit = t;
+                    res->time_valid = 1;
+                }
             }
             /* steps stays the orbit's count: as with every tracer, the time changes no result
              * but itself */

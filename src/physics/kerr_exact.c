@@ -40,6 +40,7 @@
 #include "physics/kerr_exact.h"
 
 #include <complex.h>
+#include <float.h>
 #include <math.h>
 #include <stddef.h>
 
@@ -269,8 +270,18 @@ void umb_kx_angular_roots(double a, double lambda, double eta, double *u_plus, d
 /* ---------------------------------------------------------------------------------------- */
 /* Radial phase                                                                              */
 
-/* Legendre phase w of radius r (r = INFINITY allowed) on a FALL/TURN orbit, r >= r4. */
-static double phase_real(const umb_kx_orbit *o, double r)
+/* The Jacobi functions of a phase from the squares its inversion starts from (jac: sn, cn,
+ * dn >= 0, or NULL): exact algebraic functions of r, so a start keeps them instead of
+ * inverting its phase again. */
+static void keep_jacobi(double *jac, double s2, double c2, double d2)
+{
+    if (jac)
+        jac[0] = sqrt(s2), jac[1] = sqrt(c2), jac[2] = sqrt(d2);
+}
+
+/* Legendre phase w of radius r (r = INFINITY allowed) on a FALL/TURN orbit, r >= r4; jac: see
+ * keep_jacobi. */
+static double phase_real(const umb_kx_orbit *o, double r, double *jac)
 {
     const umb_kx_roots *q = &o->roots;
     const double r31 = q->r3 - q->r1, r41 = q->r4 - q->r1, r42 = q->r4 - q->r2, r43 = q->r4 - q->r3;
@@ -283,13 +294,14 @@ static double phase_real(const umb_kx_orbit *o, double r)
         c2 = r43 * (r - q->r1) / (r41 * y);
         d2 = r43 * (r - q->r2) / (r42 * y);
     }
+    keep_jacobi(jac, s2, c2, d2);
     return sqrt(s2) * umb_carlson_rf(c2, d2, 1.0);
 }
 
 /* Legendre phase w of radius r in [r2, r3] on a TURN orbit's inner region (Byrd and Friedman
  * 256.00): sn^2 w = r31 (r - r2) / (r32 (r - r1)), the same k^2 and dw/dsigma as outside, so
  * r = r2 + r21 r32 sn^2 / (r21 + r32 cn^2), the turning point r3 at w = K. */
-static double phase_inner(const umb_kx_orbit *o, double r)
+static double phase_inner(const umb_kx_orbit *o, double r, double *jac)
 {
     const umb_kx_roots *q = &o->roots;
     const double r31 = q->r3 - q->r1, r32 = q->r3 - q->r2, r42 = q->r4 - q->r2, r21 = q->r2 - q->r1;
@@ -297,11 +309,13 @@ static double phase_inner(const umb_kx_orbit *o, double r)
     const double s2 = r31 * fmax(r - q->r2, 0.0) / (r32 * x1);
     const double c2 = r21 * fmax(q->r3 - r, 0.0) / (r32 * x1);
     const double d2 = r21 * (q->r4 - r) / (r42 * x1);
+    keep_jacobi(jac, s2, c2, d2);
     return sqrt(s2) * umb_carlson_rf(c2, d2, 1.0);
 }
 
-/* Legendre phase w of radius r on a COMPLEX2 orbit, r >= r2; w in [0, 2K). */
-static double phase_complex(const umb_kx_orbit *o, double r)
+/* Legendre phase w of radius r on a COMPLEX2 orbit, r >= r2; w in [0, 2K) (jac: sn, cn, dn
+ * of it, or NULL). */
+static double phase_complex(const umb_kx_orbit *o, double r, double *jac)
 {
     const umb_kx_roots *q = &o->roots;
     double c, s;
@@ -313,7 +327,10 @@ static double phase_complex(const umb_kx_orbit *o, double r)
         c = (o->aa * x1 - o->bb * x2) / den;
         s = 2.0 * sqrt(o->aa * o->bb * x1 * x2) / den;
     }
-    const double f = s * umb_carlson_rf(c * c, c * c + o->m1 * s * s, 1.0);
+    const double d2 = c * c + o->m1 * s * s;
+    if (jac)
+        jac[0] = s, jac[1] = c, jac[2] = sqrt(d2);
+    const double f = s * umb_carlson_rf(c * c, d2, 1.0);
     return c >= 0.0 ? f : 2.0 * o->kk - f;
 }
 
@@ -363,12 +380,12 @@ double umb_kx_mino_at_radius(const umb_kx_orbit *o, double r, int leg)
     if (q->cls == UMB_KX_COMPLEX2 || q->cls == UMB_KX_COMPLEX4) {
         if (leg != 0)
             return -1.0;
-        const double w = q->cls == UMB_KX_COMPLEX2 ? phase_complex(o, r) : phase_complex4(o, r);
+        const double w = q->cls == UMB_KX_COMPLEX2 ? phase_complex(o, r, NULL) : phase_complex4(o, r);
         s = o->dirw * (w - o->w_start) / o->c_r;
     } else if (o->inner) {
         if (r > q->r3)
             return -1.0;
-        const double w = phase_inner(o, r); /* in [0, K]; beyond the turning point 2K - w */
+        const double w = phase_inner(o, r, NULL); /* in [0, K]; beyond the turning point 2K - w */
         if (o->dirw < 0.0) {
             if (leg != 0)
                 return -1.0;
@@ -379,7 +396,7 @@ double umb_kx_mino_at_radius(const umb_kx_orbit *o, double r, int leg)
     } else {
         if (r < q->r4)
             return -1.0;
-        const double w = phase_real(o, r); /* >= 0; the leg after r4 has phase -w */
+        const double w = phase_real(o, r, NULL); /* >= 0; the leg after r4 has phase -w */
         s = (o->w_start - (leg == 0 ? w : -w)) / o->c_r;
         if (leg == 1 && q->cls != UMB_KX_TURN)
             return -1.0;
@@ -474,56 +491,94 @@ static double radial_phi_of(const umb_kx_orbit *o, const horizon_pis *h);
  * has a double pole there instead). */
 #define MIN_HORIZON_SPLIT 2e-5
 
-static int orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray);
+static int radial_init(umb_kx_orbit *o, double a, double e, double lambda, double eta,
+                       const umb_kx_roots *roots, double u0, int inward, int ends);
+static int angular_init(umb_kx_orbit *o, const umb_kerr_ray *ray);
 static double radial_phi_at(const umb_kx_orbit *o, double w);
 
-int umb_kx_orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray, unsigned want)
+/* The start's constants of the radial phi and t antiderivatives (o->want says which). */
+static void start_constants(umb_kx_orbit *o)
 {
-    o->want = want;
-    if (orbit_init(o, ray) != 0)
-        return -1;
     o->phir_start = 0.0;
-    if ((want & (UMB_KX_PHI | UMB_KX_TIME)) && o->roots.cls != UMB_KX_COMPLEX4) {
+    if ((o->want & (UMB_KX_PHI | UMB_KX_TIME)) && o->roots.cls != UMB_KX_COMPLEX4) {
         /* phi and t share the start's Jacobi functions and its two horizon integrals */
         double sn, cn, dn;
         start_point(o, &sn, &cn, &dn);
         horizon_pis h = {0.0, 0.0};
         if (o->a != 0.0)
             h = radial_pis(o, o->w_start, sn, cn, dn);
-        if (want & UMB_KX_PHI)
+        if (o->want & UMB_KX_PHI)
             o->phir_start = radial_phi_of(o, &h);
-        if (want & UMB_KX_TIME)
+        if (o->want & UMB_KX_TIME)
             time_setup(o, sn, cn, dn, &h);
     }
+}
+
+static int all_finite(const double *v, unsigned n)
+{
+    for (unsigned i = 0; i < n; i++)
+        if (!isfinite(v[i]))
+            return 0;
+    return 1;
+}
+
+int umb_kx_orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray, unsigned want)
+{
+    o->want = want;
+    /* moving inward (dr/dsigma < 0): du/dsigma > 0; at infinity always */
+    const int inward = ray->u0 == 0.0 ? 1 : ray->du0 > 0.0 ? 1 : ray->du0 < 0.0 ? 0 : -1;
+    if (radial_init(o, ray->a, ray->e, ray->lambda, ray->eta, NULL, ray->u0, inward, 1) != 0 ||
+        angular_init(o, ray) != 0)
+        return -1;
+    start_constants(o);
     /* an exact double root (K infinite), or anything else the formulas could not represent */
     const double v[] = {o->kk, o->c_r, o->w_start, o->w_end, o->sigma_end, o->t_lin, o->t_start,
                         o->phir_start,
                         o->kk_th, o->v_start, o->gphi_half, o->gt_half, o->gphi_start,
                         o->gt_start, o->dv_first, o->dv_turn, o->phi_dep};
-    for (unsigned i = 0; i < sizeof v / sizeof v[0]; i++)
-        if (!isfinite(v[i]))
-            return -1;
-    return 0;
+    return all_finite(v, sizeof v / sizeof v[0]) ? 0 : -1;
 }
 
-static int orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray)
+int umb_kx_radial_init(umb_kx_orbit *o, double a, double lambda, double eta,
+                       const umb_kx_roots *roots, double u0, int inward, unsigned want)
 {
-    const double a = ray->a;
-    if (!(ray->e > 0.0) || !(fabs(a) <= 1.0) || !(ray->u0 >= 0.0))
+    o->want = want;
+    if (radial_init(o, a, 1.0, lambda, eta, roots, u0, u0 == 0.0 ? 1 : inward, 0) != 0)
         return -1;
-    o->a = a, o->e = ray->e, o->lambda = ray->lambda, o->eta = ray->eta;
+    /* no angular motion set up: no crossings, and the series at infinity leaves out the
+     * angular a^2 cos^2 theta (sin^2 = 1) */
+    o->polar_motion = 0;
+    o->big_a = o->big_b = o->u_plus = o->p_pole = 0.0;
+    o->kk_th = o->m_th = o->c_th = o->v_start = o->j_first = o->dv_first = o->dv_turn = 0.0;
+    o->m1_th = 1.0;
+    o->gphi_half = o->gt_half = o->gphi_start = o->gt_start = o->phi_dep = 0.0;
+    o->sin2_o = 1.0;
+    start_constants(o);
+    const double v[] = {o->kk, o->c_r, o->w_start, o->t_lin, o->t_start, o->phir_start};
+    return all_finite(v, sizeof v / sizeof v[0]) ? 0 : -1;
+}
+
+/* The radial set-up: roots (given, or NULL: solved), class, the start's phase and Jacobi
+ * functions, and with ends the end's phase and the Mino time to it (else sigma_end = inf;
+ * inward: 1 moving inward, 0 outward, -1 at a turning point). */
+static int radial_init(umb_kx_orbit *o, double a, double e, double lambda, double eta,
+                       const umb_kx_roots *roots, double u0, int inward, int ends)
+{
+    if (!(e > 0.0) || !(fabs(a) <= 1.0) || !(u0 >= 0.0))
+        return -1;
+    o->a = a, o->e = e, o->lambda = lambda, o->eta = eta;
     o->rp = umb_kerr_horizon(a), o->rm = umb_kerr_inner_horizon(a);
     o->inner = 0;
     if (!(o->rp - o->rm >= MIN_HORIZON_SPLIT))
         return -1;
-    if (umb_kx_radial_roots(a, o->lambda, o->eta, &o->roots) != 0)
+    if (roots)
+        o->roots = *roots;
+    else if (umb_kx_radial_roots(a, o->lambda, o->eta, &o->roots) != 0)
         return -1;
     umb_kx_roots *q = &o->roots;
-    double r_o = ray->u0 > 0.0 ? 1.0 / ray->u0 : INFINITY;
+    double r_o = u0 > 0.0 ? 1.0 / u0 : INFINITY;
     if (!(r_o > o->rp))
         return -1;
-    /* moving inward (dr/dsigma < 0): du/dsigma > 0; at infinity always */
-    const int inward = ray->u0 == 0.0 ? 1 : ray->du0 > 0.0 ? 1 : ray->du0 < 0.0 ? 0 : -1;
 
     if (q->cls == UMB_KX_FALL || q->cls == UMB_KX_TURN) {
         const double r31 = q->r3 - q->r1, r32 = q->r3 - q->r2, r41 = q->r4 - q->r1,
@@ -538,7 +593,8 @@ static int orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray)
                  * starts outward; w in [0, 2K], turning point at K (see phase_inner) */
                 r_o = fmin(r_o, q->r3);
                 o->inner = 1;
-                const double wo = phase_inner(o, r_o), wh = phase_inner(o, o->rp);
+                const double wo = phase_inner(o, r_o, o->jac_start);
+                const double wh = ends ? phase_inner(o, o->rp, NULL) : 0.0;
                 o->dirw = inward == 1 ? -1.0 : 1.0;
                 o->w_start = wo;
                 o->w_end = inward == 1 ? wh : 2.0 * o->kk - wh;
@@ -550,16 +606,20 @@ static int orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray)
                 return -1;
             r_o = q->r4; /* round-off: R(r_o) >= 0 puts the camera at the turning point */
         }
-        const double wo = phase_real(o, r_o), winf = phase_real(o, INFINITY);
+        const double wo = phase_real(o, r_o, o->jac_start);
         /* at a turning-point start (r_o = r4, inward unknown) the ray can only go out */
         const int in = inward == 1 && !(q->cls == UMB_KX_TURN && r_o == q->r4);
         o->dirw = -1.0;
         o->w_start = in ? wo : -wo;
-        if (q->cls == UMB_KX_FALL && in) {
-            o->w_end = phase_real(o, o->rp);
+        if (!in)
+            o->jac_start[0] = -o->jac_start[0]; /* sn is odd */
+        if (!ends) {
+            o->w_end = 0.0, o->escapes = 0;
+        } else if (q->cls == UMB_KX_FALL && in) {
+            o->w_end = phase_real(o, o->rp, NULL);
             o->escapes = 0;
         } else {
-            o->w_end = -winf;
+            o->w_end = -(isinf(r_o) ? wo : phase_real(o, INFINITY, NULL));
             o->escapes = 1;
         }
         o->rmin = !o->escapes ? o->rp : in && q->cls == UMB_KX_TURN ? q->r4 : r_o;
@@ -568,21 +628,27 @@ static int orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray)
         o->aa = hypot(re - q->r2, im);
         o->bb = hypot(re - q->r1, im);
         const double s = o->aa + o->bb;
-        /* A - B = (r1 - r2)(2 re - r1 - r2) / (A + B): 1 - k^2 = (r21^2 - (A - B)^2) / (4 A B) */
+        /* A - B = (r1 - r2)(2 re - r1 - r2) / (A + B): 1 - k^2 = (r21^2 - (A - B)^2) / (4 A B).
+         * Near the critical curve (im -> 0 with re > r2) r21 + (A - B) cancels to O(im^2):
+         * it is r21 ((A - (re - r2)) + (B - (re - r1))) / (A + B), each bracket h - x with
+         * h = hypot(x, im) taken as im^2 / (h + x) for x > 0. */
         const double amb = -r21 * (2.0 * re - q->r1 - q->r2) / s;
-        o->m1 = (r21 - amb) * (r21 + amb) / (4.0 * o->aa * o->bb);
+        const double x2 = re - q->r2, x1 = re - q->r1;
+        const double h2 = x2 > 0.0 ? im * im / (o->aa + x2) : o->aa - x2;
+        const double h1 = x1 > 0.0 ? im * im / (o->bb + x1) : o->bb - x1;
+        o->m1 = (r21 - amb) * (r21 * (h2 + h1) / s) / (4.0 * o->aa * o->bb);
         o->m = (s - r21) * (s + r21) / (4.0 * o->aa * o->bb);
         o->kk = umb_carlson_rf(0.0, o->m1, 1.0);
         o->c_r = sqrt(o->aa * o->bb);
-        const double wo = phase_complex(o, r_o);
+        const double wo = phase_complex(o, r_o, o->jac_start);
         if (inward == 1) {
             o->dirw = -1.0;
-            o->w_end = phase_complex(o, o->rp);
+            o->w_end = ends ? phase_complex(o, o->rp, NULL) : 0.0;
             o->escapes = 0;
             o->rmin = o->rp;
         } else {
             o->dirw = 1.0;
-            o->w_end = phase_complex(o, INFINITY);
+            o->w_end = ends ? phase_complex(o, INFINITY, NULL) : 0.0;
             o->escapes = 1;
             o->rmin = r_o;
         }
@@ -610,16 +676,25 @@ static int orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray)
         o->rmin = o->rp;
     }
 radial_done:
+    /* Within ~1e-16 of the critical curve m1 ~ 1e-17 is still exact (its formulas have no
+     * cancellation) while m = 1 - m1 may have rounded above 1: m is 1 to rounding there. */
+    if (o->m > 1.0 && o->m <= 1.0 + 4.0 * DBL_EPSILON)
+        o->m = 1.0;
     /* A double root to rounding (a ray on the critical curve): the elliptic parameter has
-     * degenerated (m1 = 0, m >= 1, K infinite) and no inversion is meaningful; the numerical
+     * degenerated (m1 = 0, m > 1, K infinite) and no inversion is meaningful; the numerical
      * tracer takes such a ray. */
-    if (!(o->m1 > 0.0) || !(o->m < 1.0) || !isfinite(o->kk))
+    if (!(o->m1 > 0.0) || !(o->m <= 1.0) || !isfinite(o->kk))
         return -1;
-    o->sigma_end = fmax(0.0, o->dirw * (o->w_end - o->w_start) / o->c_r);
+    o->sigma_end = ends ? fmax(0.0, o->dirw * (o->w_end - o->w_start) / o->c_r) : INFINITY;
     o->from_inf = isinf(r_o);
     o->t_lin = o->t_start = 0.0;
+    return 0;
+}
 
-    /* Angular set-up */
+/* The angular set-up (after radial_init). */
+static int angular_init(umb_kx_orbit *o, const umb_kerr_ray *ray)
+{
+    const double a = o->a;
     double up, A, B;
     umb_kx_angular_roots(a, o->lambda, o->eta, &up, &A, &B);
     o->big_a = A, o->big_b = B, o->u_plus = up;
@@ -731,6 +806,30 @@ static double tortoise(const umb_kx_orbit *o, double r)
     return r + log(0.25 * (r - o->rp) * (r - o->rm)) - 2.0 * at / x;
 }
 
+/* Right after a start at infinity the phase has lost sigma to rounding: below this sigma, r and
+ * t come from their series at u = 0. */
+#define SERIES_SIGMA 1e-5
+
+/* u(sigma) by its series from u'' = U'(u)/2, u(0) = 0, u'(0) = 1: u = sigma + (2c - K)
+ * sigma^3 / 6, c = a (a - lambda), K = eta + (lambda - a)^2 (error ~sigma^5, below 1e-16 of
+ * u). */
+static double series_radius(const umb_kx_orbit *o, double s)
+{
+    const double cc = o->a * (o->a - o->lambda);
+    const double kq = o->eta + (o->lambda - o->a) * (o->lambda - o->a);
+    return 1.0 / (s * (1.0 + (2.0 * cc - kq) * s * s / 6.0));
+}
+
+/* t at radius r = series_radius(s): kerr.c's F = t_b + r_* has rate
+ * K/2 + a lambda - a^2 sin^2 theta at u = 0 (E = 1), so t_b = -r_*(r) + that sigma, error
+ * O(sigma^2) */
+static double series_time(const umb_kx_orbit *o, double s, double r)
+{
+    const double kq = o->eta + (o->lambda - o->a) * (o->lambda - o->a);
+    const double rate = 0.5 * kq + o->a * o->lambda - o->a * o->a * o->sin2_o;
+    return -(rate * s - tortoise(o, r));
+}
+
 /* The n-th crossing's Mino time, r, and the radial phase w with its Jacobi functions (kept
  * for its phi and t); 0 if the ray ends first. */
 typedef struct {
@@ -748,15 +847,17 @@ static int crossing_at(const umb_kx_orbit *o, int n, crossing_pt *c)
     c->s = s;
     c->w = o->w_start + o->dirw * o->c_r * s;
     c->r = radius_at_phase(o, c->w, &c->sn, &c->cn, &c->dn);
-    if (o->from_inf && s < 1e-5) {
-        /* right after a start at infinity the phase has lost sigma to rounding: u(sigma) by
-         * its series from u'' = U'(u)/2, u(0) = 0, u'(0) = 1: u = sigma + (2c - K) sigma^3 / 6,
-         * c = a (a - lambda), K = eta + (lambda - a)^2 (error ~sigma^5, below 1e-16 of u) */
-        const double cc = o->a * (o->a - o->lambda);
-        const double kq = o->eta + (o->lambda - o->a) * (o->lambda - o->a);
-        c->r = 1.0 / (s * (1.0 + (2.0 * cc - kq) * s * s / 6.0));
-    }
+    if (o->from_inf && s < SERIES_SIGMA)
+        c->r = series_radius(o, s);
     return 1;
+}
+
+/* The emission time (t_emit's sign) at Mino time s, phase w (sn, cn, dn of w, h its horizon
+ * integrals), angular part gt - gt_start given. */
+static double time_of(const umb_kx_orbit *o, double s, double w, double sn, double cn,
+                      double dn, const horizon_pis *h, double dgt)
+{
+    return -(radial_time(o, w, sn, cn, dn, h) + o->t_lin * s - o->t_start + dgt);
 }
 
 /* phi and t (either may be NULL) at the n-th crossing c. */
@@ -765,7 +866,7 @@ static void crossing_phi_t(const umb_kx_orbit *o, int n, const crossing_pt *c, d
 {
     const double kk = o->kk_th, j0 = o->j_first, s = c->s, w = c->w;
     const int want_phi = phi && (o->want & UMB_KX_PHI);
-    const int want_t = t && (o->want & UMB_KX_TIME) && !(o->from_inf && s < 1e-5);
+    const int want_t = t && (o->want & UMB_KX_TIME) && !(o->from_inf && s < SERIES_SIGMA);
     horizon_pis h = {0.0, 0.0};
     if (o->a != 0.0 && (want_phi || want_t)) /* once for both */
         h = radial_pis(o, w, c->sn, c->cn, c->dn);
@@ -779,18 +880,11 @@ static void crossing_phi_t(const umb_kx_orbit *o, int n, const crossing_pt *c, d
     }
     if (t && !(o->want & UMB_KX_TIME)) {
         *t = NAN;
-    } else if (t && o->from_inf && s < 1e-5) {
-        /* as r: the series at infinity. kerr.c's F = t_b + r_* has rate
-         * K/2 + a lambda - a^2 sin^2 theta at u = 0 (E = 1), so t_b = -r_*(r) + that sigma,
-         * error O(sigma^2) */
-        const double kq = o->eta + (o->lambda - o->a) * (o->lambda - o->a);
-        const double rate = 0.5 * kq + o->a * o->lambda - o->a * o->a * o->sin2_o;
-        *t = -(rate * s - tortoise(o, c->r));
+    } else if (t && o->from_inf && s < SERIES_SIGMA) {
+        *t = series_time(o, s, c->r); /* as r */
     } else if (t) {
         const double gt_v = 2.0 * (j0 + n) * o->gt_half;
-        const double tb = radial_time(o, w, c->sn, c->cn, c->dn, &h) + o->t_lin * s - o->t_start +
-                          (gt_v - o->gt_start);
-        *t = -tb;
+        *t = time_of(o, s, w, c->sn, c->cn, c->dn, &h, gt_v - o->gt_start);
     }
 }
 
@@ -1204,7 +1298,8 @@ static void start_point(const umb_kx_orbit *o, double *sn, double *cn, double *d
         *sn = sqrt(r31 / r41), *cn = sqrt(r43 / r41), *dn = sqrt(r43 / r42);
         return;
     }
-    umb_jacobi(o->w_start, o->m, o->m1, o->kk, sn, cn, dn);
+    /* a finite start: radial_init kept them */
+    *sn = o->jac_start[0], *cn = o->jac_start[1], *dn = o->jac_start[2];
 }
 
 /* sn, cn, dn: start_point's; h: the horizon integrals there. */
@@ -1280,7 +1375,22 @@ double umb_kx_time(const umb_kx_orbit *o, double sigma)
     double gt = 0.0, gphi;
     if (o->polar_motion && o->eta * o->big_a > 0.0)
         angular_cumulative(o, o->v_start + o->c_th * sigma, &gphi, &gt, NULL);
-    return -(radial_time(o, w, sn, cn, dn, &h) + o->t_lin * sigma - o->t_start + (gt - o->gt_start));
+    return time_of(o, sigma, w, sn, cn, dn, &h, gt - o->gt_start);
+}
+
+double umb_kx_radial_time(const umb_kx_orbit *o, double sigma)
+{
+    if (!(o->want & UMB_KX_TIME) || o->roots.cls == UMB_KX_COMPLEX4)
+        return NAN;
+    if (o->from_inf && sigma < SERIES_SIGMA)
+        return series_time(o, sigma, series_radius(o, sigma));
+    double sn, cn, dn;
+    const double w = o->w_start + o->dirw * o->c_r * sigma;
+    umb_jacobi(w, o->m, o->m1, o->kk, &sn, &cn, &dn);
+    horizon_pis h = {0.0, 0.0};
+    if (o->a != 0.0)
+        h = radial_pis(o, w, sn, cn, dn);
+    return time_of(o, sigma, w, sn, cn, dn, &h, 0.0);
 }
 
 /* ---------------------------------------------------------------------------------------- */

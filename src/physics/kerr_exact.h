@@ -71,6 +71,7 @@ typedef struct {
     double m, m1, kk;              /* parameter k^2, 1 - k^2, K(k^2) */
     double c_r;                    /* |dw/dsigma| */
     double w_start, w_end;         /* at the camera and at the end (escape or horizon) */
+    double jac_start[3];           /* sn, cn, dn of w_start (a camera at finite r) */
     double dirw;                   /* dw/dsigma / c_r = -1 or +1 */
     double aa, bb;                 /* COMPLEX2: GLa's A, B (B85); COMPLEX4: a2, g0 (B88) */
     int escapes;                   /* 1: ends at infinity, 0: on the horizon */
@@ -141,6 +142,23 @@ int umb_kx_escape_direction(const umb_kx_orbit *o, double *theta, double *phi);
 /* Emission time (t_emit's sign: minus the time before reception) at backward Mino time sigma
  * in (0, sigma_end) (GLa B2 and eq. 31, regrouped, see kerr_exact.c). NaN for eta < 0. */
 double umb_kx_time(const umb_kx_orbit *o, double sigma);
+
+/* The radial part alone of the orbit of constants (a, lambda, eta) from u0 = 1/r (0: infinity)
+ * moving inward (inward = 1), outward (0) or from a turning point (-1), with the radial
+ * constants of want (as umb_kx_orbit_init; E = 1, no angular motion: no crossings; the end is
+ * not set up: sigma_end = INFINITY). roots: R's roots (class and layout as
+ * umb_kx_radial_roots gives them), or NULL to solve for them. Returns 0, or -1 where
+ * umb_kx_orbit_init would refuse the radial motion. At a = 0 the time is purely
+ * radial (Sigma = r^2, GLa's G_t = a^2 int cos^2 theta dtau vanishes) and the Mino time of a
+ * point of the Schwarzschild orbit of impact parameter b = sqrt(eta + lambda^2) at in-plane
+ * angle psi from the start is psi / b (dpsi/dtau = b): analytic.c's time. */
+int umb_kx_radial_init(umb_kx_orbit *o, double a, double lambda, double eta,
+                       const umb_kx_roots *roots, double u0, int inward, unsigned want);
+
+/* The radial part of the emission time (GLa I_t, B2; t_emit's sign, relative to reception or
+ * to a plane wavefront at infinity) at Mino time sigma > 0, before the end, of an orbit set up by
+ * umb_kx_radial_init with UMB_KX_TIME; at a = 0, the whole emission time. */
+double umb_kx_radial_time(const umb_kx_orbit *o, double sigma);
 
 /* The whole trace in closed form, with umb_kerr_trace's semantics (kerr.h) and result fields:
  * a disk hit at the first equatorial crossing with r_in <= r <= r_out (order = crossings
