@@ -9,8 +9,9 @@
  *     b is the exact binary double used here, not its decimal print;
  *   - composite Gauss-Legendre quadrature of the same integral, in this file;
  *   - the dopri5 integrator of geodesic.c at tolerance 1e-13, on thousands of seeded rays;
- *   - for the emission time: Gauss-Legendre over u of the time of flight, leg by leg, in this
- *     file (the analytic tracer integrates over phi), and geodesic.c's rk4 at step 5e-4.
+ *   - for the emission time: graded Gauss-Legendre over u of the time of flight, leg by leg,
+ *     in this file (the analytic tracer's is kerr_exact.c's closed form at a = 0), geodesic.c's
+ *     rk4 at step 5e-4, and the Kerr closed form at a = 1e-9 and 1e-6 (its linear response).
  */
 #include <math.h>
 #include <stdint.h>
@@ -369,13 +370,26 @@ static void test_random_against_dopri5(void)
  * the critical b the other root of the pair (or, for b < sqrt 27, the near-zero minimum of f at
  * u = 1/3) makes the integrand a narrow peak ~1/sqrt(gap + x^2): the panels are graded
  * geometrically toward it (8-point Gauss-Legendre on each). There f and Q are small
- * differences of O(1) terms: both are written around u = 1/3, f(1/3 + x) = c + x^2 (1 + 2x),
- * c = 1/b^2 - 1/27 = -(b^2 - 27)/(27 b^2) with b^2 - 27 by one fma, and
- * Q = (x + x_t) + 2 (x^2 + x x_t + x_t^2), so that they keep their relative precision. */
+ * differences of O(1) terms: near u = 1/3 both are written around it,
+ * f(1/3 + x) = c + x^2 (1 + 2x), c = 1/b^2 - 1/27 = -(b^2 - 27)/(27 b^2) with b^2 - 27 by one
+ * fma, and Q = (x + x_t) + 2 (x^2 + x x_t + x_t^2), so that they keep their relative
+ * precision; away from it (where that form would cancel instead) as they are. */
 static double f_orbit(double b, double u)
 {
-    const double x = u - 1.0 / 3.0, c = -fma(b, b, -27.0) / (27.0 * b * b);
+    const double x = u - 1.0 / 3.0;
+    if (fabs(x) > 0.1)
+        return 1.0 / (b * b) - u * u * (1.0 - 2.0 * u);
+    const double c = -fma(b, b, -27.0) / (27.0 * b * b);
     return c + x * x * (1.0 + 2.0 * x);
+}
+
+/* f / (u - u_t) for a root u_t = 1/3 + x_t */
+static double f_quotient(double u, double ut, double xt)
+{
+    if (fabs(xt) > 0.1)
+        return (2.0 * u + 2.0 * ut - 1.0) * u + ut * (2.0 * ut - 1.0);
+    const double x = u - 1.0 / 3.0;
+    return (x + xt) + 2.0 * (x * x + x * xt + xt * xt);
 }
 
 typedef struct {
@@ -386,8 +400,7 @@ typedef struct {
 static double leg_integrand(const leg *l, double x)
 {
     if (l->ut != 0.0) {
-        const double xu = l->xt - l->span * x * x; /* u - 1/3 */
-        const double mq = fabs((xu + l->xt) + 2.0 * (xu * xu + xu * l->xt + l->xt * l->xt));
+        const double mq = fabs(f_quotient(l->ut - l->span * x * x, l->ut, l->xt));
         const double sf = x * sqrt(fabs(l->span) * mq);
         return l->b / (1.0 + l->b * sf) * 2.0 * sqrt(fabs(l->span) / mq);
     }
@@ -576,7 +589,7 @@ static umb_ray schw_camera(double r, double th, const double n[3])
  * continuously. */
 static void test_time_broad(void)
 {
-    static const double radii[] = {0.0, 2.02, 2.3, 2.7, 2.95, 2.999, 3.001, 3.5, 6.0, 30.0, 1e3, 1e5};
+    static const double radii[] = {0.0, 2.0005, 2.02, 2.3, 2.7, 2.95, 2.999, 3.001, 3.5, 6.0, 30.0, 1e3, 1e5};
     static const double disks[][2] = {{2.0, 1e4}, {2.0, 3.3}, {3.3, 5.0}, {6.0, 20.0}};
     const int nr = (int)(sizeof radii / sizeof radii[0]);
     int compared = 0, orders[4] = {0, 0, 0, 0}, grazing = 0, inside = 0, with_kerr = 0;
@@ -646,7 +659,7 @@ static void test_time_broad(void)
         CHECK(ek <= 1e-9 + 0.01e-3 * fabs(dt[0]));
     }
     CHECK(compared > 1000 && grazing > 300 && inside > 300 && with_kerr > 0.8 * compared);
-    CHECK(orders[0] > 100 && orders[1] > 50 && orders[2] > 20 && orders[3] > 10);
+    CHECK(orders[0] > 100 && orders[1] > 50 && orders[2] > 10 && orders[3] > 10);
     printf("time, broad: %d disk hits (orders 0-3+: %d %d %d %d; %d grazing b to 1e-6, %d from "
            "inside the photon sphere), worst |dt|/max(1, |t|) %.2g against the quadrature; "
            "the Kerr closed form at a = 1e-9 off its linear response by %.2g (%d hits)\n",

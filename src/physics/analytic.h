@@ -14,11 +14,13 @@
  * What the result fields mean for this method (see geodesic.h for the fields themselves):
  *   steps   the number of special-function evaluations (R_F calls plus Jacobi-function calls);
  *           opts->max_steps caps it like a step count (a ray over it is UMB_HIT_UNRESOLVED).
- *           The time's own Jacobi calls (need_time: 10 per 2 rad of phi of a disk hit) are not
- *           counted or capped: as with every tracer, the time changes no other result.
- *   t_emit  with need_time, at a disk hit: the coordinate time along the exact orbit, by
- *           Gauss-Legendre quadrature in phi of d(t +- r_*)/dphi = b / (1 + b |u'|) on each
- *           leg (analytic.c), the same definition as geodesic.c's; ~1e-12 M.
+ *           The time's own evaluations (need_time, at a disk hit) are not counted or capped:
+ *           as with every tracer, the time changes no other result.
+ *   t_emit  with need_time, at a disk hit: the coordinate time along the exact orbit in closed
+ *           form, kerr_exact.c's at a = 0 (umb_kx_radial_time: at a = 0 t is a radial integral
+ *           in Mino time, and the Mino time of the hit is phi / b), the same definition as
+ *           geodesic.c's (relative to reception; from a plane wavefront for a start at
+ *           infinity); ~1e-10 relative against quadrature (tests/test_analytic.c).
  *   drift   at a disk hit, |b^2 (u'^2 + u^2 (1 - 2u)) - 1| with u' from the derivative of the
  *           Jacobi form (a check of the special functions, ~1e-15); 0 at an escape or capture,
  *           whose end point is a root set exactly.
