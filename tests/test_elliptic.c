@@ -124,11 +124,44 @@ static void test_jacobi(void)
     printf("jacobi: worst |F(am w) - w| / (w + 1/(cn dn)) = %.2g\n", worst);
 }
 
+/* umb_carlson_rdj against separate umb_carlson_rd / umb_carlson_rj calls, over the argument
+ * ranges the orbits use (x = cn^2, y = dn^2 in [0, 1] with at most one zero, z = 1, p in
+ * (0, 2]) and spread-out ones (a deterministic grid). */
+static void test_joint(void)
+{
+    double worst = 0.0;
+    int n = 0;
+    for (int i = 0; i < 12; i++)
+        for (int j = 0; j < 12; j++)
+            for (int k = 0; k < 12; k++) {
+                const double x = i == 0 ? 0.0 : pow(10.0, -12.0 + i), y = 1e-9 + j / 11.0;
+                const double z = k % 3 == 0 ? 1.0 : 0.3 + k;
+                const double p[3] = {pow(10.0, -8.0 + k), 0.05 + 0.17 * j, 2.0 - 0.15 * i};
+                for (int m = 1; m <= UMB_RDJ_MAX; m++) {
+                    double rd, rj[UMB_RDJ_MAX];
+                    umb_carlson_rdj(x, y, z, m, p, m == 2 ? NULL : &rd, rj);
+                    if (m != 2) {
+                        const double want = umb_carlson_rd(x, y, z);
+                        worst = fmax(worst, fabs(rd / want - 1.0));
+                    }
+                    for (int q = 0; q < m; q++) {
+                        const double want = umb_carlson_rj(x, y, z, p[q]);
+                        worst = fmax(worst, fabs(rj[q] / want - 1.0));
+                    }
+                    n++;
+                }
+            }
+    CHECK(worst < 1e-14);
+    printf("joint R_D/R_J: %d calls, worst relative difference from separate calls %.2g\n", n,
+           worst);
+}
+
 int main(void)
 {
     test_published_values();
     test_identities();
     test_complete_integrals();
     test_jacobi();
+    test_joint();
     CHECK_DONE();
 }

@@ -146,8 +146,10 @@ double umb_carlson_rc(double x, double y)
 }
 
 /* R_C(1, 1 + e), the term R_J's duplication adds (Carlson 1995, eq. 2.19): arctan or artanh
- * of sqrt|e| over sqrt|e|, by its series near e = 0 where those lose precision. */
-static double rc1p(double e)
+ * of sqrt|e| over sqrt|e|, by its series near e = 0 where those lose precision. Inlined into
+ * both R_J loops (gcc outlines it once it has two callers, and R_J ran 13% more
+ * instructions). */
+static inline __attribute__((always_inline)) double rc1p(double e)
 {
     if (fabs(e) < 1e-4) /* 1 - e/3 + e^2/5 - e^3/7 + e^4/9: truncation below 1e-20 */
         return 1.0 + e * (-1.0 / 3.0 + e * (1.0 / 5.0 + e * (-1.0 / 7.0 + e / 9.0)));
@@ -234,4 +236,75 @@ double umb_carlson_rd(double x, double y, double z)
     const double e4 = 3.0 * (X * Y - Z * Z) * Z * Z;
     const double e5 = X * Y * Z * Z * Z;
     return scale * rj_series(e2, e3, e4, e5) / (a * sqrt(a)) + 3.0 * sum;
+}
+
+void umb_carlson_rdj(double x, double y, double z, int n, const double *p, double *rd, double *rj)
+{
+    /* Algorithms 3 and 4 of Carlson (1995) side by side: x, y, z and lambda_n are the same in
+     * every one of them, so their square roots are taken once a step; each integral keeps its
+     * own A_n (and p_n, delta_n, R_C sum). The loop runs until the last has converged (a
+     * longer duplication only shrinks the series' truncation error). */
+    double a[UMB_RDJ_MAX + 1], q[UMB_RDJ_MAX + 1], a0[UMB_RDJ_MAX + 1], pm[UMB_RDJ_MAX];
+    double delta[UMB_RDJ_MAX], sum[UMB_RDJ_MAX + 1];
+    const int m = n < UMB_RDJ_MAX ? n : UMB_RDJ_MAX;
+    a0[m] = (x + y + 3.0 * z) / 5.0; /* R_D's, last */
+    q[m] = fmax(fmax(fabs(a0[m] - x), fabs(a0[m] - y)), fabs(a0[m] - z)) * UMB_RJ_QSCALE;
+    for (int i = 0; i < m; i++) {
+        a0[i] = (x + y + z + 2.0 * p[i]) / 5.0;
+        q[i] = fmax(fmax(fabs(a0[i] - x), fabs(a0[i] - y)), fmax(fabs(a0[i] - z), fabs(a0[i] - p[i]))) *
+               UMB_RJ_QSCALE;
+        delta[i] = (p[i] - x) * (p[i] - y) * (p[i] - z);
+        pm[i] = p[i];
+    }
+    for (int i = 0; i <= m; i++)
+        a[i] = a0[i], sum[i] = 0.0;
+    double xm = x, ym = y, zm = z, scale = 1.0;
+    for (int it = 0; it < 100; it++) {
+        int more = rd && scale * q[m] >= fabs(a[m]);
+        for (int i = 0; i < m && !more; i++)
+            more = scale * q[i] >= fabs(a[i]);
+        if (!more)
+            break;
+        const double sx = sqrt(xm), sy = sqrt(ym), sz = sqrt(zm);
+        const double lam = sx * (sy + sz) + sy * sz;
+        sum[m] += scale / (sz * (zm + lam));
+        for (int i = 0; i < m; i++) {
+            const double sp = sqrt(pm[i]);
+            const double dn = (sp + sx) * (sp + sy) * (sp + sz);
+            const double en = delta[i] / (dn * dn);
+            if (en < -0.5 && en > -1.5) {
+                const double onep = 2.0 * sp * (pm[i] + sx * (sy + sz) + sy * sz) / dn;
+                sum[i] += scale / dn * umb_carlson_rc(1.0, onep);
+            } else {
+                sum[i] += scale / dn * rc1p(en);
+            }
+            pm[i] = 0.25 * (pm[i] + lam);
+            delta[i] *= 1.0 / 64.0;
+        }
+        xm = 0.25 * (xm + lam);
+        ym = 0.25 * (ym + lam);
+        zm = 0.25 * (zm + lam);
+        for (int i = 0; i <= m; i++)
+            a[i] = 0.25 * (a[i] + lam);
+        scale *= 0.25;
+    }
+    for (int i = 0; i < m; i++) {
+        const double X = (a0[i] - x) * scale / a[i], Y = (a0[i] - y) * scale / a[i],
+                     Z = (a0[i] - z) * scale / a[i];
+        const double P = -0.5 * (X + Y + Z);
+        const double e2 = X * Y + X * Z + Y * Z - 3.0 * P * P;
+        const double e3 = X * Y * Z + 2.0 * e2 * P + 4.0 * P * P * P;
+        const double e4 = (2.0 * X * Y * Z + e2 * P + 3.0 * P * P * P) * P;
+        const double e5 = X * Y * Z * P * P;
+        rj[i] = scale * rj_series(e2, e3, e4, e5) / (a[i] * sqrt(a[i])) + 6.0 * sum[i];
+    }
+    if (rd) {
+        const double X = (a0[m] - x) * scale / a[m], Y = (a0[m] - y) * scale / a[m],
+                     Z = -(X + Y) / 3.0;
+        const double e2 = X * Y - 6.0 * Z * Z;
+        const double e3 = (3.0 * X * Y - 8.0 * Z * Z) * Z;
+        const double e4 = 3.0 * (X * Y - Z * Z) * Z * Z;
+        const double e5 = X * Y * Z * Z * Z;
+        *rd = scale * rj_series(e2, e3, e4, e5) / (a[m] * sqrt(a[m])) + 3.0 * sum[m];
+    }
 }

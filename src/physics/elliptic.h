@@ -27,6 +27,13 @@ double umb_carlson_rj(double x, double y, double z, double p);
  * DLMF 19.16.5). */
 double umb_carlson_rd(double x, double y, double z);
 
+/* R_D(x, y, z) (into *rd; rd may be NULL) and R_J(x, y, z, p[i]) for i < n (n <= UMB_RDJ_MAX,
+ * into rj[i]) together, for the several integrals a closed-form orbit needs at one point: they
+ * share the duplication of x, y, z (Carlson 1995, algorithms 3 and 4), so each after the first
+ * costs about half. The same values as umb_carlson_rd and umb_carlson_rj to rounding. */
+#define UMB_RDJ_MAX 3
+void umb_carlson_rdj(double x, double y, double z, int n, const double *p, double *rd, double *rj);
+
 /* Jacobi elliptic functions sn, cn, dn of argument w and parameter m = k^2 in [0, 1], with
  * m1 = 1 - m passed separately so that m -> 1 loses nothing (Abramowitz and Stegun 16.4,
  * arithmetic-geometric mean, after reduction to [0, K/2] by the quarter-period identities

@@ -427,6 +427,15 @@ double umb_kx_radius(const umb_kx_orbit *o, double sigma)
 
 /* From the equator to t = cos theta / sqrt(u+) in [-1, 1]: Mino time, int dtau / sin^2 and
  * int a^2 cos^2 dtau (see the top of the file). */
+/* int a^2 mu^2 dtau from the equator to t (x = B (1 - t^2)), as angular_integrals */
+static double angular_gt(const umb_kx_orbit *o, double t, double x)
+{
+    const double A = o->big_a, B = o->big_b, t2 = t * t;
+    return t != 0.0 && o->eta * A > 0.0
+               ? o->eta * o->a * o->a / 3.0 * t2 * t * umb_carlson_rd(x, B + A * t2, B)
+               : 0.0;
+}
+
 static void angular_integrals(const umb_kx_orbit *o, double t, double x, double *g, double *gphi,
                               double *gt)
 {
@@ -439,11 +448,8 @@ static void angular_integrals(const umb_kx_orbit *o, double t, double x, double 
     const double p = x + o->p_pole * t2;
     *gphi = o->lambda != 0.0 && t != 0.0 ? *g + o->eta / 3.0 * t3 * umb_carlson_rj(x, y, B, p) : *g;
     /* only the time needs gt (gt NULL: not wanted here) */
-    if (!gt)
-        return;
-    *gt = (o->want & UMB_KX_TIME) && t != 0.0 && o->eta * A > 0.0
-              ? o->eta * o->a * o->a / 3.0 * t3 * umb_carlson_rd(x, y, B)
-              : 0.0;
+    if (gt)
+        *gt = (o->want & UMB_KX_TIME) ? angular_gt(o, t, x) : 0.0;
 }
 
 /* The cumulative angular integrals from v = 0 to phase v: 2j complete halves plus the
@@ -496,6 +502,14 @@ static int radial_init(umb_kx_orbit *o, double a, double e, double lambda, doubl
 static int angular_init(umb_kx_orbit *o, const umb_kerr_ray *ray);
 static double radial_phi_at(const umb_kx_orbit *o, double w);
 
+static int all_finite(const double *v, unsigned n)
+{
+    for (unsigned i = 0; i < n; i++)
+        if (!isfinite(v[i]))
+            return 0;
+    return 1;
+}
+
 /* The start's constants of the radial phi and t antiderivatives (o->want says which). */
 static void start_constants(umb_kx_orbit *o)
 {
@@ -507,6 +521,7 @@ static void start_constants(umb_kx_orbit *o)
         horizon_pis h = {0.0, 0.0};
         if (o->a != 0.0)
             h = radial_pis(o, o->w_start, sn, cn, dn);
+        o->hp_start = h.p, o->hm_start = h.m;
         if (o->want & UMB_KX_PHI)
             o->phir_start = radial_phi_of(o, &h);
         if (o->want & UMB_KX_TIME)
@@ -514,12 +529,30 @@ static void start_constants(umb_kx_orbit *o)
     }
 }
 
-static int all_finite(const double *v, unsigned n)
+/* The time's constants for an orbit set up without them (as umb_kx_orbit_init with
+ * UMB_KX_TIME would have: the same formulas on the same start data, so the same values), for
+ * a trace that needs t only at a disk hit. Returns 0, or -1 if they are not finite (where
+ * umb_kx_orbit_init with UMB_KX_TIME refuses the ray). */
+static int time_constants(umb_kx_orbit *o)
 {
-    for (unsigned i = 0; i < n; i++)
-        if (!isfinite(v[i]))
-            return 0;
-    return 1;
+    if (o->want & UMB_KX_TIME)
+        return 0;
+    o->want |= UMB_KX_TIME;
+    if (o->roots.cls != UMB_KX_COMPLEX4) {
+        double sn, cn, dn;
+        start_point(o, &sn, &cn, &dn);
+        const horizon_pis h = {o->hp_start, o->hm_start};
+        time_setup(o, sn, cn, dn, &h);
+    }
+    if (o->polar_motion) {
+        o->gt_half = angular_gt(o, 1.0, 0.0);
+        const double gt = angular_gt(o, o->t_th0, o->x_th0);
+        o->gt_start = o->start_branch == 0   ? o->t_th0 * o->gt_half
+                      : o->start_branch == 1 ? gt
+                                             : 2.0 * o->gt_half - gt;
+    }
+    const double v[] = {o->t_lin, o->t_start, o->gt_half, o->gt_start};
+    return all_finite(v, sizeof v / sizeof v[0]) ? 0 : -1;
 }
 
 int umb_kx_orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray, unsigned want)
@@ -553,6 +586,7 @@ int umb_kx_radial_init(umb_kx_orbit *o, double a, double lambda, double eta,
     o->m1_th = 1.0;
     o->gphi_half = o->gt_half = o->gphi_start = o->gt_start = o->phi_dep = 0.0;
     o->sin2_o = 1.0;
+    o->t_th0 = o->x_th0 = 0.0, o->start_branch = 0;
     start_constants(o);
     const double v[] = {o->kk, o->c_r, o->w_start, o->t_lin, o->t_start, o->phir_start};
     return all_finite(v, sizeof v / sizeof v[0]) ? 0 : -1;
@@ -743,6 +777,8 @@ static int angular_init(umb_kx_orbit *o, const umb_kerr_ray *ray)
     const double vo = o->c_th * g; /* in [-K, K] */
     /* moving toward larger mu (dmu/dsigma > 0) on (-K, K); else on (K, 3K) */
     const int up_dir = dmu > 0.0 || (dmu == 0.0 && mu < 0.0);
+    o->t_th0 = t, o->x_th0 = x; /* for the time's constants when they are set up later */
+    o->start_branch = x == 0.0 ? 0 : up_dir ? 1 : 2;
     /* K - |vo|, the phase between the start and its hemisphere's turning point, from the
      * complementary argument sqrt(1 - t^2) (exact near a pole-on start): F(arcsin s1 | m_th) */
     const double s1sq = fmin(1.0, x / B);
@@ -962,6 +998,22 @@ double umb_kx_phi(const umb_kx_orbit *o, double sigma)
  * arrangement). */
 static double pi_any(const umb_kx_orbit *o, double n, double sn, double cn, double dn);
 
+/* The R_J argument p = 1 - n sn^2 of pi_real at r_s (<= 0: past its pole) */
+static double pi_real_p(const umb_kx_orbit *o, double sn, double rs)
+{
+    const umb_kx_roots *q = &o->roots;
+    return 1.0 - (q->r3 - rs) * (q->r4 - q->r1) / ((q->r4 - rs) * (q->r3 - q->r1)) * sn * sn;
+}
+
+/* pi_real from its R_J(cn^2, dn^2, 1, pi_real_p) (p > 0) */
+static double pi_real_of(const umb_kx_orbit *o, double w, double sn, double rs, double rj)
+{
+    const umb_kx_roots *q = &o->roots;
+    const double r31 = q->r3 - q->r1, r41 = q->r4 - q->r1, r43 = q->r4 - q->r3;
+    const double r4s = q->r4 - rs;
+    return w / r4s - r43 * r41 / (3.0 * r4s * r4s * r31) * (sn * sn * sn) * rj;
+}
+
 static double pi_real(const umb_kx_orbit *o, double w, double sn, double cn, double dn, double rs)
 {
     const umb_kx_roots *q = &o->roots;
@@ -976,7 +1028,7 @@ static double pi_real(const umb_kx_orbit *o, double w, double sn, double cn, dou
         return w / r4s - r43 * r41 * (pi_any(o, n, sn, cn, dn) - w) / (n * r4s * r4s * r31);
     }
     const double rj = s3 != 0.0 ? umb_carlson_rj(cn * cn, dn * dn, 1.0, p) : 0.0;
-    return w / r4s - r43 * r41 / (3.0 * r4s * r4s * r31) * s3 * rj;
+    return w / r4s - r43 * r41 / (3.0 * r4s * r4s * r31) * s3 * rj; /* = pi_real_of */
 }
 
 /* An antiderivative of 1 / (1 + nu cn w) on [0, K] (|nu| != 1), at sn, cn, dn >= 0:
@@ -1189,18 +1241,22 @@ static double radial_time_real(const umb_kx_orbit *o, double w, double sn, doubl
     const double r31 = q->r3 - q->r1, r32 = q->r3 - q->r2, r41 = q->r4 - q->r1, r43 = q->r4 - q->r3;
     const double cp = r41 / r31, s2 = sn * sn, s3 = s2 * sn;
     const double hd = o->dirw * o->c_r * 2.0 * r41 * sn * cn * dn / (r31 * cn * cn - r43 * s2);
-    const double pe = w - (s3 != 0.0 ? cp * s3 * umb_carlson_rd(cn * cn, dn * dn, 1.0) / 3.0 : 0.0);
-    const double ppi =
-        w +
-        (s3 != 0.0 ? cp * s3 * umb_carlson_rj(cn * cn, dn * dn, 1.0, 1.0 - cp * s2) / 3.0 : 0.0);
+    /* R_D, the R_J of Pi(c') and at a = 0 that of the horizon term, at one duplication */
+    const double p[2] = {1.0 - cp * s2, o->a == 0.0 ? pi_real_p(o, sn, 2.0) : 0.0};
+    const int joint_h = o->a == 0.0 && p[1] > 0.0;
+    double rd = 0.0, rj[2] = {0.0, 0.0};
+    if (s3 != 0.0)
+        umb_carlson_rdj(cn * cn, dn * dn, 1.0, joint_h ? 2 : 1, p, &rd, rj);
+    const double pe = w - cp * s3 * rd / 3.0;
+    const double ppi = w + cp * s3 * rj[0] / 3.0;
     double sum = -0.5 * r31 * r32 * pe + 2.0 * r43 * ppi;
     if (o->a != 0.0) {
         const double a = o->a, lam = o->lambda, rp = o->rp, rm = o->rm;
         const double cpl = 2.0 * rp * (2.0 * rp - a * lam) / (rp - rm);
         const double cmi = -2.0 * rm * (2.0 * rm - a * lam) / (rp - rm);
         sum += cpl * h->p + cmi * h->m;
-    } else {
-        sum += 8.0 * pi_real(o, w, sn, cn, dn, 2.0); /* c_+ = 2 r+ (2 r+)/r+ = 8 at a = 0 */
+    } else { /* c_+ = 2 r+ (2 r+)/r+ = 8 at a = 0 */
+        sum += 8.0 * (joint_h ? pi_real_of(o, w, sn, 2.0, rj[1]) : pi_real(o, w, sn, cn, dn, 2.0));
     }
     /* dirw = -1: int_0^sigma f = (P(w_start) - P(w))/c_r */
     return hd + o->dirw * sum / o->c_r;
@@ -1343,9 +1399,14 @@ static void time_setup(umb_kx_orbit *o, double sn, double cn, double dn, const h
                  r42 = q->r4 - q->r2, r43 = q->r4 - q->r3;
     const double s2 = r31 / r41, c2 = r43 / r41, d2 = r43 / r42, s3 = s2 * sn;
     const double cp = r41 / r31, w = o->w_start, mn = o->m / cp;
-    const double pe = w - cp * s3 * umb_carlson_rd(c2, d2, 1.0) / 3.0;
+    /* R_D, the R_J of Pi(m/c') and at a = 0 that of the horizon term, at one duplication */
+    const double p[2] = {1.0 - mn * s2, o->a == 0.0 ? pi_real_p(o, sn, 2.0) : 0.0};
+    const int joint_h = o->a == 0.0 && p[1] > 0.0 && sn != 0.0;
+    double rd, rj[2] = {0.0, 0.0};
+    umb_carlson_rdj(c2, d2, 1.0, joint_h ? 2 : 1, p, &rd, rj);
+    const double pe = w - cp * s3 * rd / 3.0;
     /* Pi(c') less its logarithm: F - Pi(m/c'), then the finite part of the R_C term */
-    const double pireg = -mn * s3 * umb_carlson_rj(c2, d2, 1.0, 1.0 - mn * s2) / 3.0;
+    const double pireg = -mn * s3 * rj[0] / 3.0;
     double sum = -0.5 * r31 * r32 * pe + 2.0 * r43 * pireg;
     if (o->a != 0.0) {
         const double a = o->a, lam = o->lambda, rp = o->rp, rm = o->rm;
@@ -1353,7 +1414,7 @@ static void time_setup(umb_kx_orbit *o, double sn, double cn, double dn, const h
         const double cmi = -2.0 * rm * (2.0 * rm - a * lam) / (rp - rm);
         sum += cpl * h->p + cmi * h->m;
     } else {
-        sum += 8.0 * pi_real(o, w, sn, cn, dn, 2.0);
+        sum += 8.0 * (joint_h ? pi_real_of(o, w, sn, 2.0, rj[1]) : pi_real(o, w, sn, cn, dn, 2.0));
     }
     /* 2 r43/c_r sn/(2 cn dn) ln(4 cn^2 dn^2 / (1 - m sn^2/c')) - 2 ln r43 (the r43 of the pole
      * 1 - c' sn^2 = r43/(r - r3)), combined with cn^2 dn^2 = r43^2/(r41 r42); then + 2 ln 2 from
@@ -1396,16 +1457,17 @@ double umb_kx_radial_time(const umb_kx_orbit *o, double sigma)
 /* ---------------------------------------------------------------------------------------- */
 /* The trace                                                                                 */
 
-int umb_kx_trace(const umb_kerr_ray *ray, const umb_trace_opts *opts, umb_trace_result *res,
-                 umb_kerr_detail *det)
+int umb_kx_trace(const umb_kerr_ray *ray, const umb_trace_opts *opts, umb_trace_result *out,
+                 umb_kerr_detail *det_out)
 {
+    /* the time's constants only at a disk hit (time_constants): most rays escape or fall in.
+     * res and det are local until the trace is known to be covered. */
     umb_kx_orbit o;
-    if (umb_kx_orbit_init(&o, ray, UMB_KX_PHI | (opts->need_time ? UMB_KX_TIME : 0u)) != 0)
+    if (umb_kx_orbit_init(&o, ray, UMB_KX_PHI) != 0)
         return -1;
+    umb_trace_result rr, *res = &rr;
+    umb_kerr_detail dd, *det = &dd;
     umb_trace_result_reset(res, ray->u0);
-    umb_kerr_detail dd;
-    if (!det)
-        det = &dd;
     det->n_cross = 0;
     det->theta_inf = det->phi_inf = 0.0;
     det->drift_r = det->drift_ang = 0.0;
@@ -1415,7 +1477,7 @@ int umb_kx_trace(const umb_kerr_ray *ray, const umb_trace_opts *opts, umb_trace_
         crossing_pt c;
         if (res->steps >= opts->max_steps) { /* as analytic.c: evaluations capped like steps */
             res->hit = UMB_HIT_UNRESOLVED;
-            return 0;
+            goto done;
         }
         if (!crossing_at(&o, k, &c))
             break;
@@ -1425,6 +1487,8 @@ int umb_kx_trace(const umb_kerr_ray *ray, const umb_trace_opts *opts, umb_trace_
             det->r_cross[det->n_cross++] = r;
         if (!(opts->disk && r >= opts->r_in && r <= opts->r_out))
             continue;
+        if (opts->need_time && time_constants(&o) != 0)
+            return -1;
         double phi, t;
         crossing_phi_t(&o, k, &c, &phi, opts->need_time ? &t : NULL);
         res->hit = UMB_HIT_DISK;
@@ -1445,7 +1509,7 @@ int umb_kx_trace(const umb_kerr_ray *ray, const umb_trace_opts *opts, umb_trace_
         res->phi_end = s / o.e;
         det->mino = res->phi_end;
         res->steps++;
-        return 0;
+        goto done;
     }
     res->order = n;
     res->phi_end = o.sigma_end / o.e;
@@ -1466,5 +1530,9 @@ int umb_kx_trace(const umb_kerr_ray *ray, const umb_trace_opts *opts, umb_trace_
         res->hit = UMB_HIT_HORIZON;
         res->rmin = o.rp;
     }
+done:
+    *out = rr;
+    if (det_out)
+        *det_out = dd;
     return 0;
 }
