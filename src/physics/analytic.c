@@ -337,9 +337,10 @@ void umb_trace_analytic(const umb_ray *ray, const umb_trace_opts *opts, umb_trac
             ro.r1 = 1.0 / o.u1, ro.r2 = 0.0;
             if (o.kind == ORB_PLUNGE) { /* 1/(m +- i n) = (m -+ i n)/(m^2 + n^2) */
                 const double q = o.pm * o.pm + o.pn * o.pn;
-                ro.cls = UMB_KX_COMPLEX2, ro.r3 = o.pm / q, ro.r4 = o.pn / q;
-            } else {
+                ro.cls = UMB_KX_COMPLEX2, ro.r3 = o.pm / q, ro.r4 = o.pn / q, ro.r43 = 0.0;
+            } else { /* r4 - r3 = (u3 - u2)/(u2 u3) */
                 ro.cls = UMB_KX_TURN, ro.r3 = 1.0 / o.u3, ro.r4 = 1.0 / o.u2;
+                ro.r43 = o.d32 / (o.u2 * o.u3);
             }
             umb_kx_orbit ko;
             if (umb_kx_radial_init(&ko, 0.0, b, 0.0, &ro, u0, sgn > 0 ? 1 : 0, UMB_KX_TIME) == 0) {

@@ -120,7 +120,8 @@ static dd dd_d(double x)
  * (complex ones for a complex pair) from +-sqrt(-R_m / kappa). Returns 0 if the pair is real
  * (r3 < r4 in *x3, *x4), 1 if complex (re, im in *x3, *x4).
  */
-static int polish_pair(double a, double lambda, double eta, double z, double *x3, double *x4)
+static int polish_pair(double a, double lambda, double eta, double z, double *x3, double *x4,
+                       double *x43)
 {
     /* A = a^2 - eta - lambda^2, B = 2 (eta + (lambda - a)^2), C = -a^2 eta, in double-double */
     const dd a2 = dd_mul(dd_d(a), dd_d(a)), l2 = dd_mul(dd_d(lambda), dd_d(lambda));
@@ -161,7 +162,7 @@ static int polish_pair(double a, double lambda, double eta, double z, double *x3
             }
             xs[k] = x;
         }
-        *x3 = rm + xs[0], *x4 = rm + xs[1];
+        *x3 = rm + xs[0], *x4 = rm + xs[1], *x43 = xs[1] - xs[0];
         return 0;
     }
     double complex x = I * sqrt(R0 / kap);
@@ -206,19 +207,19 @@ int umb_kx_radial_roots(double a, double lambda, double eta, umb_kx_roots *ro)
     const double rp = umb_kerr_horizon(a);
     if (da >= 0.0 && fabs(db) < 1e-3 * y) {
         /* r3, r4 (or the complex pair) within ~0.06 z of each other: polished */
-        double x3, x4;
-        const int cplx = polish_pair(a, lambda, eta, z, &x3, &x4);
+        double x3, x4, x43 = 0.0;
+        const int cplx = polish_pair(a, lambda, eta, z, &x3, &x4, &x43);
         if (cplx == 0 && x3 < x4) {
             ro->r1 = -z - sqrt(da);
             ro->r2 = alpha / ro->r1;
-            ro->r3 = x3, ro->r4 = x4;
+            ro->r3 = x3, ro->r4 = x4, ro->r43 = x43; /* the split itself, not r4 - r3 */
             ro->cls = ro->r4 >= rp ? UMB_KX_TURN : UMB_KX_FALL;
             return 0;
         }
         if (cplx == 1 && x4 > 0.0) {
             ro->r1 = -z - sqrt(da);
             ro->r2 = alpha / ro->r1;
-            ro->r3 = x3, ro->r4 = x4;
+            ro->r3 = x3, ro->r4 = x4, ro->r43 = 0.0;
             ro->cls = UMB_KX_COMPLEX2;
             return 0;
         }
@@ -227,9 +228,11 @@ int umb_kx_radial_roots(double a, double lambda, double eta, umb_kx_roots *ro)
         ro->r1 = -z - sqrt(da);
         ro->r2 = alpha / ro->r1;
     }
+    ro->r43 = 0.0;
     if (db >= 0.0) {
         ro->r4 = z + sqrt(db);
         ro->r3 = beta / ro->r4;
+        ro->r43 = ro->r4 - ro->r3;
         if (da < 0.0) { /* -z +- i sqrt(-da) below a real pair: only for eta < 0 */
             ro->r1 = -z;
             ro->r2 = sqrt(-da);
@@ -284,7 +287,7 @@ static void keep_jacobi(double *jac, double s2, double c2, double d2)
 static double phase_real(const umb_kx_orbit *o, double r, double *jac)
 {
     const umb_kx_roots *q = &o->roots;
-    const double r31 = q->r3 - q->r1, r41 = q->r4 - q->r1, r42 = q->r4 - q->r2, r43 = q->r4 - q->r3;
+    const double r31 = q->r3 - q->r1, r41 = q->r4 - q->r1, r42 = q->r4 - q->r2, r43 = q->r43;
     double s2, c2, d2; /* sn^2, cn^2 = 1 - sn^2, dn^2 = 1 - k^2 sn^2, each without cancellation */
     if (isinf(r)) {
         s2 = r31 / r41, c2 = r43 / r41, d2 = r43 / r42;
@@ -365,7 +368,7 @@ static double radius_at_phase(const umb_kx_orbit *o, double w, double *sn, doubl
         const double r32 = q->r3 - q->r2, r21 = q->r2 - q->r1, s2 = *sn * *sn;
         return q->r2 + r21 * r32 * s2 / (r21 + r32 * *cn * *cn);
     }
-    const double r31 = q->r3 - q->r1, r41 = q->r4 - q->r1, r43 = q->r4 - q->r3;
+    const double r31 = q->r3 - q->r1, r41 = q->r4 - q->r1, r43 = q->r43;
     /* r - r4 = r41 r43 sn^2 / (r31 cn^2 - r43 sn^2) (GLa B46 rearranged) */
     const double s2 = *sn * *sn, den = r31 * *cn * *cn - r43 * s2;
     return q->r4 + r41 * r43 * s2 / den;
@@ -616,7 +619,7 @@ static int radial_init(umb_kx_orbit *o, double a, double e, double lambda, doubl
 
     if (q->cls == UMB_KX_FALL || q->cls == UMB_KX_TURN) {
         const double r31 = q->r3 - q->r1, r32 = q->r3 - q->r2, r41 = q->r4 - q->r1,
-                     r42 = q->r4 - q->r2, r43 = q->r4 - q->r3, r21 = q->r2 - q->r1;
+                     r42 = q->r4 - q->r2, r43 = q->r43, r21 = q->r2 - q->r1;
         o->m = r32 * r41 / (r31 * r42);
         o->m1 = r43 * r21 / (r31 * r42);
         o->kk = umb_carlson_rf(0.0, o->m1, 1.0);
@@ -998,18 +1001,22 @@ double umb_kx_phi(const umb_kx_orbit *o, double sigma)
  * arrangement). */
 static double pi_any(const umb_kx_orbit *o, double n, double sn, double cn, double dn);
 
-/* The R_J argument p = 1 - n sn^2 of pi_real at r_s (<= 0: past its pole) */
-static double pi_real_p(const umb_kx_orbit *o, double sn, double rs)
+/* The R_J argument p = 1 - n sn^2 of pi_real at r_s (<= 0: past its pole), as
+ * ((r4 - r_s) r31 cn^2 + r43 (r_s - r1) sn^2) / ((r4 - r_s) r31): near the critical curve n sn^2
+ * is 1 to ~r43 and 1 - n sn^2 would lose that much of its precision (and R_J, ~1/p there, with
+ * it); these two terms have one sign wherever r4 > r_s. */
+static double pi_real_p(const umb_kx_orbit *o, double sn, double cn, double rs)
 {
     const umb_kx_roots *q = &o->roots;
-    return 1.0 - (q->r3 - rs) * (q->r4 - q->r1) / ((q->r4 - rs) * (q->r3 - q->r1)) * sn * sn;
+    const double r31 = q->r3 - q->r1, r4s = q->r4 - rs;
+    return (r4s * r31 * cn * cn + q->r43 * (rs - q->r1) * sn * sn) / (r4s * r31);
 }
 
 /* pi_real from its R_J(cn^2, dn^2, 1, pi_real_p) (p > 0) */
 static double pi_real_of(const umb_kx_orbit *o, double w, double sn, double rs, double rj)
 {
     const umb_kx_roots *q = &o->roots;
-    const double r31 = q->r3 - q->r1, r41 = q->r4 - q->r1, r43 = q->r4 - q->r3;
+    const double r31 = q->r3 - q->r1, r41 = q->r4 - q->r1, r43 = q->r43;
     const double r4s = q->r4 - rs;
     return w / r4s - r43 * r41 / (3.0 * r4s * r4s * r31) * (sn * sn * sn) * rj;
 }
@@ -1017,11 +1024,11 @@ static double pi_real_of(const umb_kx_orbit *o, double w, double sn, double rs, 
 static double pi_real(const umb_kx_orbit *o, double w, double sn, double cn, double dn, double rs)
 {
     const umb_kx_roots *q = &o->roots;
-    const double r31 = q->r3 - q->r1, r41 = q->r4 - q->r1, r43 = q->r4 - q->r3;
+    const double r31 = q->r3 - q->r1, r41 = q->r4 - q->r1, r43 = q->r43;
     const double r4s = q->r4 - rs, r3s = q->r3 - rs;
     const double n = r3s * r41 / (r4s * r31);
     const double s3 = sn * sn * sn;
-    const double p = 1.0 - n * sn * sn;
+    const double p = pi_real_p(o, sn, cn, rs);
     if (!(p > 0.0)) {
         /* past the pole 1 - n sn^2 = 0, which is r = r_s: r+ above r4 on a FALL orbit, the
          * ray between it and infinity; (n/3) sn^3 R_J = Pi - w, Pi as a principal value */
@@ -1238,11 +1245,13 @@ static double radial_time_real(const umb_kx_orbit *o, double w, double sn, doubl
                             const horizon_pis *h)
 {
     const umb_kx_roots *q = &o->roots;
-    const double r31 = q->r3 - q->r1, r32 = q->r3 - q->r2, r41 = q->r4 - q->r1, r43 = q->r4 - q->r3;
+    const double r31 = q->r3 - q->r1, r32 = q->r3 - q->r2, r41 = q->r4 - q->r1, r43 = q->r43;
     const double cp = r41 / r31, s2 = sn * sn, s3 = s2 * sn;
     const double hd = o->dirw * o->c_r * 2.0 * r41 * sn * cn * dn / (r31 * cn * cn - r43 * s2);
     /* R_D, the R_J of Pi(c') and at a = 0 that of the horizon term, at one duplication */
-    const double p[2] = {1.0 - cp * s2, o->a == 0.0 ? pi_real_p(o, sn, 2.0) : 0.0};
+    /* 1 - c' sn^2 = (r31 cn^2 - r43 sn^2)/r31 = r43/(r - r3), small near the critical curve */
+    const double p[2] = {(r31 * cn * cn - r43 * s2) / r31,
+                         o->a == 0.0 ? pi_real_p(o, sn, cn, 2.0) : 0.0};
     const int joint_h = o->a == 0.0 && p[1] > 0.0;
     double rd = 0.0, rj[2] = {0.0, 0.0};
     if (s3 != 0.0)
@@ -1350,7 +1359,7 @@ static void start_point(const umb_kx_orbit *o, double *sn, double *cn, double *d
     if (o->from_inf && (q->cls == UMB_KX_FALL || q->cls == UMB_KX_TURN)) {
         /* sn^2 = r31/r41, cn^2 = r43/r41, dn^2 = r43/r42 (w_start = w_inf > 0) */
         const double r31 = q->r3 - q->r1, r41 = q->r4 - q->r1, r42 = q->r4 - q->r2,
-                     r43 = q->r4 - q->r3;
+                     r43 = q->r43;
         *sn = sqrt(r31 / r41), *cn = sqrt(r43 / r41), *dn = sqrt(r43 / r42);
         return;
     }
@@ -1396,11 +1405,13 @@ static void time_setup(umb_kx_orbit *o, double sn, double cn, double dn, const h
     }
     /* at infinity: sn^2 = r31/r41, cn^2 = r43/r41, dn^2 = r43/r42 */
     const double r31 = q->r3 - q->r1, r32 = q->r3 - q->r2, r41 = q->r4 - q->r1,
-                 r42 = q->r4 - q->r2, r43 = q->r4 - q->r3;
+                 r42 = q->r4 - q->r2, r43 = q->r43;
     const double s2 = r31 / r41, c2 = r43 / r41, d2 = r43 / r42, s3 = s2 * sn;
     const double cp = r41 / r31, w = o->w_start, mn = o->m / cp;
     /* R_D, the R_J of Pi(m/c') and at a = 0 that of the horizon term, at one duplication */
-    const double p[2] = {1.0 - mn * s2, o->a == 0.0 ? pi_real_p(o, sn, 2.0) : 0.0};
+    /* 1 - (m/c') sn^2 = r43 (r42 + r31)/(r42 r41) at infinity, small near the critical curve */
+    const double p[2] = {r43 * (r42 + r31) / (r42 * r41),
+                         o->a == 0.0 ? pi_real_p(o, sn, cn, 2.0) : 0.0};
     const int joint_h = o->a == 0.0 && p[1] > 0.0 && sn != 0.0;
     double rd, rj[2] = {0.0, 0.0};
     umb_carlson_rdj(c2, d2, 1.0, joint_h ? 2 : 1, p, &rd, rj);
@@ -1419,7 +1430,8 @@ static void time_setup(umb_kx_orbit *o, double sn, double cn, double dn, const h
     /* 2 r43/c_r sn/(2 cn dn) ln(4 cn^2 dn^2 / (1 - m sn^2/c')) - 2 ln r43 (the r43 of the pole
      * 1 - c' sn^2 = r43/(r - r3)), combined with cn^2 dn^2 = r43^2/(r41 r42); then + 2 ln 2 from
      * r_*'s 2 ln(r/2), and the r3 of r'/(r - r3) -> -r - r3 */
-    const double logs = 2.0 * log(4.0 * r43 / (r41 * r42 * (1.0 - mn * s2))) + 2.0 * log(2.0);
+    /* (1 - m sn^2/c' = p[0] = r43 (r42 + r31)/(r42 r41): the r43 cancels) */
+    const double logs = 2.0 * log(4.0 / (r42 + r31)) + 2.0 * log(2.0);
     o->t_start = -(q->r3 + logs) + o->dirw * sum / o->c_r;
 }
 

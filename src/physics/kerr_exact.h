@@ -48,6 +48,9 @@ typedef enum {
 typedef struct {
     umb_kx_class cls;
     double r1, r2, r3, r4;
+    double r43; /* four real roots: r4 - r3 to full relative precision (the near-double pair of
+                   a ray near the critical curve is split by more than their difference's
+                   rounding shows); 0 otherwise */
 } umb_kx_roots;
 int umb_kx_radial_roots(double a, double lambda, double eta, umb_kx_roots *roots);
 
