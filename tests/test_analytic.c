@@ -667,6 +667,40 @@ static void test_time_broad(void)
            worst_kerr, with_kerr);
 }
 
+/* Two rays within 1e-11 of the critical b against 50-digit quadrature (mpmath 1.3, tanh-sinh of
+ * dt/du with the turning point removed by u = u2 - (u2 - u0) s^2; b, u0 the binary doubles
+ * here): near the critical curve r4 - r3 and 1 - n sn^2 cancel to ~1e-6, and without care the
+ * time at a hit far out on the escape leg was 1e-8 off. The crossing is put at the reference's
+ * angle phi_hit by the orbit plane (z = sin(phi - phi1)). */
+static void test_time_near_critical(void)
+{
+    static const struct {
+        double u0, b, w0, phi_hit, r_hit, t;
+    } ref[] = {
+        /* from r = 3.5 inward, past the periapsis, the 9th crossing on the way out */
+        {0.2857142857142857, 5.1961524227232756, 0.045294749102682774, 26.82647653781871,
+         495.0325331077575, -638.30222437890292690},
+        /* from infinity, the first crossing on the way in */
+        {0.0, 5.1961524227133031, 0.19245008972962818, 1.41625811904649, 4.5724249652584286,
+         0.96336954332863354305},
+    };
+    for (int i = 0; i < 2; i++) {
+        const double p1 = fmod(ref[i].phi_hit, UMB_PI);
+        const double ex[3] = {cos(p1), 0.0, -sin(p1)}, ey[3] = {sin(p1), 0.0, cos(p1)};
+        umb_ray ray = ray_at(ref[i].u0, ref[i].b, 1, ex, ey);
+        ray.w0 = ref[i].w0;
+        umb_trace_opts o = opts(UMB_INTEGRATOR_ANALYTIC, 1, ref[i].r_hit * (1.0 - 1e-9),
+                                ref[i].r_hit * (1.0 + 1e-9));
+        o.need_time = 1;
+        umb_trace_result a;
+        umb_trace(&ray, &o, &a);
+        CHECK(a.hit == UMB_HIT_DISK && a.time_valid);
+        CHECK_NEAR(a.phi_end, ref[i].phi_hit, 1e-12);
+        CHECK_NEAR(a.t_emit, ref[i].t, 1e-11 * fmax(1.0, fabs(ref[i].t)));
+        printf("time near the critical b: t %.17g against %.17g\n", a.t_emit, ref[i].t);
+    }
+}
+
 static void test_semantics(void)
 {
     /* Radial rays (handled by geodesic.c; also by the analytic entry point itself). */
@@ -733,6 +767,7 @@ int main(void)
     test_random_against_dopri5();
     test_time();
     test_time_broad();
+    test_time_near_critical();
     test_semantics();
     CHECK_DONE();
 }
