@@ -699,6 +699,20 @@ static void test_time_near_critical(void)
         CHECK_NEAR(a.t_emit, ref[i].t, 1e-11 * fmax(1.0, fabs(ref[i].t)));
         printf("time near the critical b: t %.17g against %.17g\n", a.t_emit, ref[i].t);
     }
+    /* A plunging ray from a camera 1e-9 M above the horizon, outward, against the same
+     * quadrature: one ulp of u0 moves t by ~4e-7 M there (dt/dr0 ~ 2/(r0 - 2)), so 1e-6 M; the
+     * horizon term's log, taken as ln|1 - n sn^2| with |nu| ~ 2e3, was 2.6e-3 M off */
+    const double p1 = 0.6, ex[3] = {cos(p1), 0.0, -sin(p1)}, ey[3] = {sin(p1), 0.0, cos(p1)};
+    umb_ray ray = ray_at(1.0 / (2.0 + 1e-9), 2.1731090786896687, -1, ex, ey);
+    umb_trace_opts o = opts(UMB_INTEGRATOR_ANALYTIC, 1, 2.0, 1e4);
+    o.need_time = 1;
+    umb_trace_result a;
+    umb_trace(&ray, &o, &a);
+    CHECK(a.hit == UMB_HIT_DISK && a.time_valid && a.order == 0);
+    CHECK_NEAR(a.r_hit, 4.1058367845173755, 1e-12);
+    CHECK_NEAR(a.t_emit, -45.717896854576454, 1e-6);
+    printf("time from 1e-9 M above the horizon: t %.17g against %.17g\n", a.t_emit,
+           -45.717896854576454);
 }
 
 static void test_semantics(void)

@@ -1079,8 +1079,9 @@ static double cn_pole_antideriv(double nu, double m, double m1, double sn, doubl
         comb = log((cn * dn + sn * p2) * (dn + sn * snm)) - 0.5 * log1p(-mn * s2);
         if (lcoef)
             *lcoef = kappa / (1.0 - nu2);
-        else
-            comb -= log(fabs(1.0 - n * s2));
+        else /* |1 - n sn^2| = |1 + nu cn| |1 - nu cn| / (nu^2 - 1): for |nu| >> 1 (r_s = r+ with
+                the camera just above it) 1 - n sn^2 ~ (1 + nu cn)/nu^2 would be rounding */
+            comb -= log(fabs(1.0 + nu * cn)) + log(fabs(1.0 - nu * cn)) - log(nu2 - 1.0);
     }
     return (f_minus_pi_mn + kappa * comb) / (1.0 - nu2);
 }
