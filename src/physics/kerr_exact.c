@@ -40,6 +40,7 @@
 #include "physics/kerr_exact.h"
 
 #include <complex.h>
+#include <float.h>
 #include <math.h>
 #include <stddef.h>
 
@@ -119,7 +120,8 @@ static dd dd_d(double x)
  * (complex ones for a complex pair) from +-sqrt(-R_m / kappa). Returns 0 if the pair is real
  * (r3 < r4 in *x3, *x4), 1 if complex (re, im in *x3, *x4).
  */
-static int polish_pair(double a, double lambda, double eta, double z, double *x3, double *x4)
+static int polish_pair(double a, double lambda, double eta, double z, double *x3, double *x4,
+                       double *x43)
 {
     /* A = a^2 - eta - lambda^2, B = 2 (eta + (lambda - a)^2), C = -a^2 eta, in double-double */
     const dd a2 = dd_mul(dd_d(a), dd_d(a)), l2 = dd_mul(dd_d(lambda), dd_d(lambda));
@@ -160,7 +162,7 @@ static int polish_pair(double a, double lambda, double eta, double z, double *x3
             }
             xs[k] = x;
         }
-        *x3 = rm + xs[0], *x4 = rm + xs[1];
+        *x3 = rm + xs[0], *x4 = rm + xs[1], *x43 = xs[1] - xs[0];
         return 0;
     }
     double complex x = I * sqrt(R0 / kap);
@@ -205,19 +207,19 @@ int umb_kx_radial_roots(double a, double lambda, double eta, umb_kx_roots *ro)
     const double rp = umb_kerr_horizon(a);
     if (da >= 0.0 && fabs(db) < 1e-3 * y) {
         /* r3, r4 (or the complex pair) within ~0.06 z of each other: polished */
-        double x3, x4;
-        const int cplx = polish_pair(a, lambda, eta, z, &x3, &x4);
+        double x3, x4, x43 = 0.0;
+        const int cplx = polish_pair(a, lambda, eta, z, &x3, &x4, &x43);
         if (cplx == 0 && x3 < x4) {
             ro->r1 = -z - sqrt(da);
             ro->r2 = alpha / ro->r1;
-            ro->r3 = x3, ro->r4 = x4;
+            ro->r3 = x3, ro->r4 = x4, ro->r43 = x43; /* the split itself, not r4 - r3 */
             ro->cls = ro->r4 >= rp ? UMB_KX_TURN : UMB_KX_FALL;
             return 0;
         }
         if (cplx == 1 && x4 > 0.0) {
             ro->r1 = -z - sqrt(da);
             ro->r2 = alpha / ro->r1;
-            ro->r3 = x3, ro->r4 = x4;
+            ro->r3 = x3, ro->r4 = x4, ro->r43 = 0.0;
             ro->cls = UMB_KX_COMPLEX2;
             return 0;
         }
@@ -226,9 +228,11 @@ int umb_kx_radial_roots(double a, double lambda, double eta, umb_kx_roots *ro)
         ro->r1 = -z - sqrt(da);
         ro->r2 = alpha / ro->r1;
     }
+    ro->r43 = 0.0;
     if (db >= 0.0) {
         ro->r4 = z + sqrt(db);
         ro->r3 = beta / ro->r4;
+        ro->r43 = ro->r4 - ro->r3;
         if (da < 0.0) { /* -z +- i sqrt(-da) below a real pair: only for eta < 0 */
             ro->r1 = -z;
             ro->r2 = sqrt(-da);
@@ -269,11 +273,21 @@ void umb_kx_angular_roots(double a, double lambda, double eta, double *u_plus, d
 /* ---------------------------------------------------------------------------------------- */
 /* Radial phase                                                                              */
 
-/* Legendre phase w of radius r (r = INFINITY allowed) on a FALL/TURN orbit, r >= r4. */
-static double phase_real(const umb_kx_orbit *o, double r)
+/* The Jacobi functions of a phase from the squares its inversion starts from (jac: sn, cn,
+ * dn >= 0, or NULL): exact algebraic functions of r, so a start keeps them instead of
+ * inverting its phase again. */
+static void keep_jacobi(double *jac, double s2, double c2, double d2)
+{
+    if (jac)
+        jac[0] = sqrt(s2), jac[1] = sqrt(c2), jac[2] = sqrt(d2);
+}
+
+/* Legendre phase w of radius r (r = INFINITY allowed) on a FALL/TURN orbit, r >= r4; jac: see
+ * keep_jacobi. */
+static double phase_real(const umb_kx_orbit *o, double r, double *jac)
 {
     const umb_kx_roots *q = &o->roots;
-    const double r31 = q->r3 - q->r1, r41 = q->r4 - q->r1, r42 = q->r4 - q->r2, r43 = q->r4 - q->r3;
+    const double r31 = q->r3 - q->r1, r41 = q->r4 - q->r1, r42 = q->r4 - q->r2, r43 = q->r43;
     double s2, c2, d2; /* sn^2, cn^2 = 1 - sn^2, dn^2 = 1 - k^2 sn^2, each without cancellation */
     if (isinf(r)) {
         s2 = r31 / r41, c2 = r43 / r41, d2 = r43 / r42;
@@ -283,13 +297,14 @@ static double phase_real(const umb_kx_orbit *o, double r)
         c2 = r43 * (r - q->r1) / (r41 * y);
         d2 = r43 * (r - q->r2) / (r42 * y);
     }
+    keep_jacobi(jac, s2, c2, d2);
     return sqrt(s2) * umb_carlson_rf(c2, d2, 1.0);
 }
 
 /* Legendre phase w of radius r in [r2, r3] on a TURN orbit's inner region (Byrd and Friedman
  * 256.00): sn^2 w = r31 (r - r2) / (r32 (r - r1)), the same k^2 and dw/dsigma as outside, so
  * r = r2 + r21 r32 sn^2 / (r21 + r32 cn^2), the turning point r3 at w = K. */
-static double phase_inner(const umb_kx_orbit *o, double r)
+static double phase_inner(const umb_kx_orbit *o, double r, double *jac)
 {
     const umb_kx_roots *q = &o->roots;
     const double r31 = q->r3 - q->r1, r32 = q->r3 - q->r2, r42 = q->r4 - q->r2, r21 = q->r2 - q->r1;
@@ -297,11 +312,13 @@ static double phase_inner(const umb_kx_orbit *o, double r)
     const double s2 = r31 * fmax(r - q->r2, 0.0) / (r32 * x1);
     const double c2 = r21 * fmax(q->r3 - r, 0.0) / (r32 * x1);
     const double d2 = r21 * (q->r4 - r) / (r42 * x1);
+    keep_jacobi(jac, s2, c2, d2);
     return sqrt(s2) * umb_carlson_rf(c2, d2, 1.0);
 }
 
-/* Legendre phase w of radius r on a COMPLEX2 orbit, r >= r2; w in [0, 2K). */
-static double phase_complex(const umb_kx_orbit *o, double r)
+/* Legendre phase w of radius r on a COMPLEX2 orbit, r >= r2; w in [0, 2K) (jac: sn, cn, dn
+ * of it, or NULL). */
+static double phase_complex(const umb_kx_orbit *o, double r, double *jac)
 {
     const umb_kx_roots *q = &o->roots;
     double c, s;
@@ -313,7 +330,10 @@ static double phase_complex(const umb_kx_orbit *o, double r)
         c = (o->aa * x1 - o->bb * x2) / den;
         s = 2.0 * sqrt(o->aa * o->bb * x1 * x2) / den;
     }
-    const double f = s * umb_carlson_rf(c * c, c * c + o->m1 * s * s, 1.0);
+    const double d2 = c * c + o->m1 * s * s;
+    if (jac)
+        jac[0] = s, jac[1] = c, jac[2] = sqrt(d2);
+    const double f = s * umb_carlson_rf(c * c, d2, 1.0);
     return c >= 0.0 ? f : 2.0 * o->kk - f;
 }
 
@@ -348,7 +368,7 @@ static double radius_at_phase(const umb_kx_orbit *o, double w, double *sn, doubl
         const double r32 = q->r3 - q->r2, r21 = q->r2 - q->r1, s2 = *sn * *sn;
         return q->r2 + r21 * r32 * s2 / (r21 + r32 * *cn * *cn);
     }
-    const double r31 = q->r3 - q->r1, r41 = q->r4 - q->r1, r43 = q->r4 - q->r3;
+    const double r31 = q->r3 - q->r1, r41 = q->r4 - q->r1, r43 = q->r43;
     /* r - r4 = r41 r43 sn^2 / (r31 cn^2 - r43 sn^2) (GLa B46 rearranged) */
     const double s2 = *sn * *sn, den = r31 * *cn * *cn - r43 * s2;
     return q->r4 + r41 * r43 * s2 / den;
@@ -363,12 +383,12 @@ double umb_kx_mino_at_radius(const umb_kx_orbit *o, double r, int leg)
     if (q->cls == UMB_KX_COMPLEX2 || q->cls == UMB_KX_COMPLEX4) {
         if (leg != 0)
             return -1.0;
-        const double w = q->cls == UMB_KX_COMPLEX2 ? phase_complex(o, r) : phase_complex4(o, r);
+        const double w = q->cls == UMB_KX_COMPLEX2 ? phase_complex(o, r, NULL) : phase_complex4(o, r);
         s = o->dirw * (w - o->w_start) / o->c_r;
     } else if (o->inner) {
         if (r > q->r3)
             return -1.0;
-        const double w = phase_inner(o, r); /* in [0, K]; beyond the turning point 2K - w */
+        const double w = phase_inner(o, r, NULL); /* in [0, K]; beyond the turning point 2K - w */
         if (o->dirw < 0.0) {
             if (leg != 0)
                 return -1.0;
@@ -379,7 +399,7 @@ double umb_kx_mino_at_radius(const umb_kx_orbit *o, double r, int leg)
     } else {
         if (r < q->r4)
             return -1.0;
-        const double w = phase_real(o, r); /* >= 0; the leg after r4 has phase -w */
+        const double w = phase_real(o, r, NULL); /* >= 0; the leg after r4 has phase -w */
         s = (o->w_start - (leg == 0 ? w : -w)) / o->c_r;
         if (leg == 1 && q->cls != UMB_KX_TURN)
             return -1.0;
@@ -410,6 +430,15 @@ double umb_kx_radius(const umb_kx_orbit *o, double sigma)
 
 /* From the equator to t = cos theta / sqrt(u+) in [-1, 1]: Mino time, int dtau / sin^2 and
  * int a^2 cos^2 dtau (see the top of the file). */
+/* int a^2 mu^2 dtau from the equator to t (x = B (1 - t^2)), as angular_integrals */
+static double angular_gt(const umb_kx_orbit *o, double t, double x)
+{
+    const double A = o->big_a, B = o->big_b, t2 = t * t;
+    return t != 0.0 && o->eta * A > 0.0
+               ? o->eta * o->a * o->a / 3.0 * t2 * t * umb_carlson_rd(x, B + A * t2, B)
+               : 0.0;
+}
+
 static void angular_integrals(const umb_kx_orbit *o, double t, double x, double *g, double *gphi,
                               double *gt)
 {
@@ -422,11 +451,8 @@ static void angular_integrals(const umb_kx_orbit *o, double t, double x, double 
     const double p = x + o->p_pole * t2;
     *gphi = o->lambda != 0.0 && t != 0.0 ? *g + o->eta / 3.0 * t3 * umb_carlson_rj(x, y, B, p) : *g;
     /* only the time needs gt (gt NULL: not wanted here) */
-    if (!gt)
-        return;
-    *gt = (o->want & UMB_KX_TIME) && t != 0.0 && o->eta * A > 0.0
-              ? o->eta * o->a * o->a / 3.0 * t3 * umb_carlson_rd(x, y, B)
-              : 0.0;
+    if (gt)
+        *gt = (o->want & UMB_KX_TIME) ? angular_gt(o, t, x) : 0.0;
 }
 
 /* The cumulative angular integrals from v = 0 to phase v: 2j complete halves plus the
@@ -474,60 +500,126 @@ static double radial_phi_of(const umb_kx_orbit *o, const horizon_pis *h);
  * has a double pole there instead). */
 #define MIN_HORIZON_SPLIT 2e-5
 
-static int orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray);
+static int radial_init(umb_kx_orbit *o, double a, double e, double lambda, double eta,
+                       const umb_kx_roots *roots, double u0, int inward, int ends);
+static int angular_init(umb_kx_orbit *o, const umb_kerr_ray *ray);
 static double radial_phi_at(const umb_kx_orbit *o, double w);
 
-int umb_kx_orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray, unsigned want)
+static int all_finite(const double *v, unsigned n)
 {
-    o->want = want;
-    if (orbit_init(o, ray) != 0)
-        return -1;
+    for (unsigned i = 0; i < n; i++)
+        if (!isfinite(v[i]))
+            return 0;
+    return 1;
+}
+
+/* The start's constants of the radial phi and t antiderivatives (o->want says which). */
+static void start_constants(umb_kx_orbit *o)
+{
     o->phir_start = 0.0;
-    if ((want & (UMB_KX_PHI | UMB_KX_TIME)) && o->roots.cls != UMB_KX_COMPLEX4) {
+    if ((o->want & (UMB_KX_PHI | UMB_KX_TIME)) && o->roots.cls != UMB_KX_COMPLEX4) {
         /* phi and t share the start's Jacobi functions and its two horizon integrals */
         double sn, cn, dn;
         start_point(o, &sn, &cn, &dn);
         horizon_pis h = {0.0, 0.0};
         if (o->a != 0.0)
             h = radial_pis(o, o->w_start, sn, cn, dn);
-        if (want & UMB_KX_PHI)
+        o->hp_start = h.p, o->hm_start = h.m;
+        if (o->want & UMB_KX_PHI)
             o->phir_start = radial_phi_of(o, &h);
-        if (want & UMB_KX_TIME)
+        if (o->want & UMB_KX_TIME)
             time_setup(o, sn, cn, dn, &h);
     }
+}
+
+/* The time's constants for an orbit set up without them (as umb_kx_orbit_init with
+ * UMB_KX_TIME would have: the same formulas on the same start data, so the same values), for
+ * a trace that needs t only at a disk hit. Returns 0, or -1 if they are not finite (where
+ * umb_kx_orbit_init with UMB_KX_TIME refuses the ray). */
+static int time_constants(umb_kx_orbit *o)
+{
+    if (o->want & UMB_KX_TIME)
+        return 0;
+    o->want |= UMB_KX_TIME;
+    if (o->roots.cls != UMB_KX_COMPLEX4) {
+        double sn, cn, dn;
+        start_point(o, &sn, &cn, &dn);
+        const horizon_pis h = {o->hp_start, o->hm_start};
+        time_setup(o, sn, cn, dn, &h);
+    }
+    if (o->polar_motion) {
+        o->gt_half = angular_gt(o, 1.0, 0.0);
+        const double gt = angular_gt(o, o->t_th0, o->x_th0);
+        o->gt_start = o->start_branch == 0   ? o->t_th0 * o->gt_half
+                      : o->start_branch == 1 ? gt
+                                             : 2.0 * o->gt_half - gt;
+    }
+    const double v[] = {o->t_lin, o->t_start, o->gt_half, o->gt_start};
+    return all_finite(v, sizeof v / sizeof v[0]) ? 0 : -1;
+}
+
+int umb_kx_orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray, unsigned want)
+{
+    o->want = want;
+    /* moving inward (dr/dsigma < 0): du/dsigma > 0; at infinity always */
+    const int inward = ray->u0 == 0.0 ? 1 : ray->du0 > 0.0 ? 1 : ray->du0 < 0.0 ? 0 : -1;
+    if (radial_init(o, ray->a, ray->e, ray->lambda, ray->eta, NULL, ray->u0, inward, 1) != 0 ||
+        angular_init(o, ray) != 0)
+        return -1;
+    start_constants(o);
     /* an exact double root (K infinite), or anything else the formulas could not represent */
     const double v[] = {o->kk, o->c_r, o->w_start, o->w_end, o->sigma_end, o->t_lin, o->t_start,
                         o->phir_start,
                         o->kk_th, o->v_start, o->gphi_half, o->gt_half, o->gphi_start,
                         o->gt_start, o->dv_first, o->dv_turn, o->phi_dep};
-    for (unsigned i = 0; i < sizeof v / sizeof v[0]; i++)
-        if (!isfinite(v[i]))
-            return -1;
-    return 0;
+    return all_finite(v, sizeof v / sizeof v[0]) ? 0 : -1;
 }
 
-static int orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray)
+int umb_kx_radial_init(umb_kx_orbit *o, double a, double lambda, double eta,
+                       const umb_kx_roots *roots, double u0, int inward, unsigned want)
 {
-    const double a = ray->a;
-    if (!(ray->e > 0.0) || !(fabs(a) <= 1.0) || !(ray->u0 >= 0.0))
+    o->want = want;
+    if (radial_init(o, a, 1.0, lambda, eta, roots, u0, u0 == 0.0 ? 1 : inward, 0) != 0)
         return -1;
-    o->a = a, o->e = ray->e, o->lambda = ray->lambda, o->eta = ray->eta;
+    /* no angular motion set up: no crossings, and the series at infinity leaves out the
+     * angular a^2 cos^2 theta (sin^2 = 1) */
+    o->polar_motion = 0;
+    o->big_a = o->big_b = o->u_plus = o->p_pole = 0.0;
+    o->kk_th = o->m_th = o->c_th = o->v_start = o->j_first = o->dv_first = o->dv_turn = 0.0;
+    o->m1_th = 1.0;
+    o->gphi_half = o->gt_half = o->gphi_start = o->gt_start = o->phi_dep = 0.0;
+    o->sin2_o = 1.0;
+    o->t_th0 = o->x_th0 = 0.0, o->start_branch = 0;
+    start_constants(o);
+    const double v[] = {o->kk, o->c_r, o->w_start, o->t_lin, o->t_start, o->phir_start};
+    return all_finite(v, sizeof v / sizeof v[0]) ? 0 : -1;
+}
+
+/* The radial set-up: roots (given, or NULL: solved), class, the start's phase and Jacobi
+ * functions, and with ends the end's phase and the Mino time to it (else sigma_end = inf;
+ * inward: 1 moving inward, 0 outward, -1 at a turning point). */
+static int radial_init(umb_kx_orbit *o, double a, double e, double lambda, double eta,
+                       const umb_kx_roots *roots, double u0, int inward, int ends)
+{
+    if (!(e > 0.0) || !(fabs(a) <= 1.0) || !(u0 >= 0.0))
+        return -1;
+    o->a = a, o->e = e, o->lambda = lambda, o->eta = eta;
     o->rp = umb_kerr_horizon(a), o->rm = umb_kerr_inner_horizon(a);
     o->inner = 0;
     if (!(o->rp - o->rm >= MIN_HORIZON_SPLIT))
         return -1;
-    if (umb_kx_radial_roots(a, o->lambda, o->eta, &o->roots) != 0)
+    if (roots)
+        o->roots = *roots;
+    else if (umb_kx_radial_roots(a, o->lambda, o->eta, &o->roots) != 0)
         return -1;
     umb_kx_roots *q = &o->roots;
-    double r_o = ray->u0 > 0.0 ? 1.0 / ray->u0 : INFINITY;
+    double r_o = u0 > 0.0 ? 1.0 / u0 : INFINITY;
     if (!(r_o > o->rp))
         return -1;
-    /* moving inward (dr/dsigma < 0): du/dsigma > 0; at infinity always */
-    const int inward = ray->u0 == 0.0 ? 1 : ray->du0 > 0.0 ? 1 : ray->du0 < 0.0 ? 0 : -1;
 
     if (q->cls == UMB_KX_FALL || q->cls == UMB_KX_TURN) {
         const double r31 = q->r3 - q->r1, r32 = q->r3 - q->r2, r41 = q->r4 - q->r1,
-                     r42 = q->r4 - q->r2, r43 = q->r4 - q->r3, r21 = q->r2 - q->r1;
+                     r42 = q->r4 - q->r2, r43 = q->r43, r21 = q->r2 - q->r1;
         o->m = r32 * r41 / (r31 * r42);
         o->m1 = r43 * r21 / (r31 * r42);
         o->kk = umb_carlson_rf(0.0, o->m1, 1.0);
@@ -538,7 +630,8 @@ static int orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray)
                  * starts outward; w in [0, 2K], turning point at K (see phase_inner) */
                 r_o = fmin(r_o, q->r3);
                 o->inner = 1;
-                const double wo = phase_inner(o, r_o), wh = phase_inner(o, o->rp);
+                const double wo = phase_inner(o, r_o, o->jac_start);
+                const double wh = ends ? phase_inner(o, o->rp, NULL) : 0.0;
                 o->dirw = inward == 1 ? -1.0 : 1.0;
                 o->w_start = wo;
                 o->w_end = inward == 1 ? wh : 2.0 * o->kk - wh;
@@ -550,16 +643,20 @@ static int orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray)
                 return -1;
             r_o = q->r4; /* round-off: R(r_o) >= 0 puts the camera at the turning point */
         }
-        const double wo = phase_real(o, r_o), winf = phase_real(o, INFINITY);
+        const double wo = phase_real(o, r_o, o->jac_start);
         /* at a turning-point start (r_o = r4, inward unknown) the ray can only go out */
         const int in = inward == 1 && !(q->cls == UMB_KX_TURN && r_o == q->r4);
         o->dirw = -1.0;
         o->w_start = in ? wo : -wo;
-        if (q->cls == UMB_KX_FALL && in) {
-            o->w_end = phase_real(o, o->rp);
+        if (!in)
+            o->jac_start[0] = -o->jac_start[0]; /* sn is odd */
+        if (!ends) {
+            o->w_end = 0.0, o->escapes = 0;
+        } else if (q->cls == UMB_KX_FALL && in) {
+            o->w_end = phase_real(o, o->rp, NULL);
             o->escapes = 0;
         } else {
-            o->w_end = -winf;
+            o->w_end = -(isinf(r_o) ? wo : phase_real(o, INFINITY, NULL));
             o->escapes = 1;
         }
         o->rmin = !o->escapes ? o->rp : in && q->cls == UMB_KX_TURN ? q->r4 : r_o;
@@ -568,21 +665,27 @@ static int orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray)
         o->aa = hypot(re - q->r2, im);
         o->bb = hypot(re - q->r1, im);
         const double s = o->aa + o->bb;
-        /* A - B = (r1 - r2)(2 re - r1 - r2) / (A + B): 1 - k^2 = (r21^2 - (A - B)^2) / (4 A B) */
+        /* A - B = (r1 - r2)(2 re - r1 - r2) / (A + B): 1 - k^2 = (r21^2 - (A - B)^2) / (4 A B).
+         * Near the critical curve (im -> 0 with re > r2) r21 + (A - B) cancels to O(im^2):
+         * it is r21 ((A - (re - r2)) + (B - (re - r1))) / (A + B), each bracket h - x with
+         * h = hypot(x, im) taken as im^2 / (h + x) for x > 0. */
         const double amb = -r21 * (2.0 * re - q->r1 - q->r2) / s;
-        o->m1 = (r21 - amb) * (r21 + amb) / (4.0 * o->aa * o->bb);
+        const double x2 = re - q->r2, x1 = re - q->r1;
+        const double h2 = x2 > 0.0 ? im * im / (o->aa + x2) : o->aa - x2;
+        const double h1 = x1 > 0.0 ? im * im / (o->bb + x1) : o->bb - x1;
+        o->m1 = (r21 - amb) * (r21 * (h2 + h1) / s) / (4.0 * o->aa * o->bb);
         o->m = (s - r21) * (s + r21) / (4.0 * o->aa * o->bb);
         o->kk = umb_carlson_rf(0.0, o->m1, 1.0);
         o->c_r = sqrt(o->aa * o->bb);
-        const double wo = phase_complex(o, r_o);
+        const double wo = phase_complex(o, r_o, o->jac_start);
         if (inward == 1) {
             o->dirw = -1.0;
-            o->w_end = phase_complex(o, o->rp);
+            o->w_end = ends ? phase_complex(o, o->rp, NULL) : 0.0;
             o->escapes = 0;
             o->rmin = o->rp;
         } else {
             o->dirw = 1.0;
-            o->w_end = phase_complex(o, INFINITY);
+            o->w_end = ends ? phase_complex(o, INFINITY, NULL) : 0.0;
             o->escapes = 1;
             o->rmin = r_o;
         }
@@ -610,16 +713,25 @@ static int orbit_init(umb_kx_orbit *o, const umb_kerr_ray *ray)
         o->rmin = o->rp;
     }
 radial_done:
+    /* Within ~1e-16 of the critical curve m1 ~ 1e-17 is still exact (its formulas have no
+     * cancellation) while m = 1 - m1 may have rounded above 1: m is 1 to rounding there. */
+    if (o->m > 1.0 && o->m <= 1.0 + 4.0 * DBL_EPSILON)
+        o->m = 1.0;
     /* A double root to rounding (a ray on the critical curve): the elliptic parameter has
-     * degenerated (m1 = 0, m >= 1, K infinite) and no inversion is meaningful; the numerical
+     * degenerated (m1 = 0, m > 1, K infinite) and no inversion is meaningful; the numerical
      * tracer takes such a ray. */
-    if (!(o->m1 > 0.0) || !(o->m < 1.0) || !isfinite(o->kk))
+    if (!(o->m1 > 0.0) || !(o->m <= 1.0) || !isfinite(o->kk))
         return -1;
-    o->sigma_end = fmax(0.0, o->dirw * (o->w_end - o->w_start) / o->c_r);
+    o->sigma_end = ends ? fmax(0.0, o->dirw * (o->w_end - o->w_start) / o->c_r) : INFINITY;
     o->from_inf = isinf(r_o);
     o->t_lin = o->t_start = 0.0;
+    return 0;
+}
 
-    /* Angular set-up */
+/* The angular set-up (after radial_init). */
+static int angular_init(umb_kx_orbit *o, const umb_kerr_ray *ray)
+{
+    const double a = o->a;
     double up, A, B;
     umb_kx_angular_roots(a, o->lambda, o->eta, &up, &A, &B);
     o->big_a = A, o->big_b = B, o->u_plus = up;
@@ -668,6 +780,8 @@ radial_done:
     const double vo = o->c_th * g; /* in [-K, K] */
     /* moving toward larger mu (dmu/dsigma > 0) on (-K, K); else on (K, 3K) */
     const int up_dir = dmu > 0.0 || (dmu == 0.0 && mu < 0.0);
+    o->t_th0 = t, o->x_th0 = x; /* for the time's constants when they are set up later */
+    o->start_branch = x == 0.0 ? 0 : up_dir ? 1 : 2;
     /* K - |vo|, the phase between the start and its hemisphere's turning point, from the
      * complementary argument sqrt(1 - t^2) (exact near a pole-on start): F(arcsin s1 | m_th) */
     const double s1sq = fmin(1.0, x / B);
@@ -731,6 +845,30 @@ static double tortoise(const umb_kx_orbit *o, double r)
     return r + log(0.25 * (r - o->rp) * (r - o->rm)) - 2.0 * at / x;
 }
 
+/* Right after a start at infinity the phase has lost sigma to rounding: below this sigma, r and
+ * t come from their series at u = 0. */
+#define SERIES_SIGMA 1e-5
+
+/* u(sigma) by its series from u'' = U'(u)/2, u(0) = 0, u'(0) = 1: u = sigma + (2c - K)
+ * sigma^3 / 6, c = a (a - lambda), K = eta + (lambda - a)^2 (error ~sigma^5, below 1e-16 of
+ * u). */
+static double series_radius(const umb_kx_orbit *o, double s)
+{
+    const double cc = o->a * (o->a - o->lambda);
+    const double kq = o->eta + (o->lambda - o->a) * (o->lambda - o->a);
+    return 1.0 / (s * (1.0 + (2.0 * cc - kq) * s * s / 6.0));
+}
+
+/* t at radius r = series_radius(s): kerr.c's F = t_b + r_* has rate
+ * K/2 + a lambda - a^2 sin^2 theta at u = 0 (E = 1), so t_b = -r_*(r) + that sigma, error
+ * O(sigma^2) */
+static double series_time(const umb_kx_orbit *o, double s, double r)
+{
+    const double kq = o->eta + (o->lambda - o->a) * (o->lambda - o->a);
+    const double rate = 0.5 * kq + o->a * o->lambda - o->a * o->a * o->sin2_o;
+    return -(rate * s - tortoise(o, r));
+}
+
 /* The n-th crossing's Mino time, r, and the radial phase w with its Jacobi functions (kept
  * for its phi and t); 0 if the ray ends first. */
 typedef struct {
@@ -748,15 +886,17 @@ static int crossing_at(const umb_kx_orbit *o, int n, crossing_pt *c)
     c->s = s;
     c->w = o->w_start + o->dirw * o->c_r * s;
     c->r = radius_at_phase(o, c->w, &c->sn, &c->cn, &c->dn);
-    if (o->from_inf && s < 1e-5) {
-        /* right after a start at infinity the phase has lost sigma to rounding: u(sigma) by
-         * its series from u'' = U'(u)/2, u(0) = 0, u'(0) = 1: u = sigma + (2c - K) sigma^3 / 6,
-         * c = a (a - lambda), K = eta + (lambda - a)^2 (error ~sigma^5, below 1e-16 of u) */
-        const double cc = o->a * (o->a - o->lambda);
-        const double kq = o->eta + (o->lambda - o->a) * (o->lambda - o->a);
-        c->r = 1.0 / (s * (1.0 + (2.0 * cc - kq) * s * s / 6.0));
-    }
+    if (o->from_inf && s < SERIES_SIGMA)
+        c->r = series_radius(o, s);
     return 1;
+}
+
+/* The emission time (t_emit's sign) at Mino time s, phase w (sn, cn, dn of w, h its horizon
+ * integrals), angular part gt - gt_start given. */
+static double time_of(const umb_kx_orbit *o, double s, double w, double sn, double cn,
+                      double dn, const horizon_pis *h, double dgt)
+{
+    return -(radial_time(o, w, sn, cn, dn, h) + o->t_lin * s - o->t_start + dgt);
 }
 
 /* phi and t (either may be NULL) at the n-th crossing c. */
@@ -765,7 +905,7 @@ static void crossing_phi_t(const umb_kx_orbit *o, int n, const crossing_pt *c, d
 {
     const double kk = o->kk_th, j0 = o->j_first, s = c->s, w = c->w;
     const int want_phi = phi && (o->want & UMB_KX_PHI);
-    const int want_t = t && (o->want & UMB_KX_TIME) && !(o->from_inf && s < 1e-5);
+    const int want_t = t && (o->want & UMB_KX_TIME) && !(o->from_inf && s < SERIES_SIGMA);
     horizon_pis h = {0.0, 0.0};
     if (o->a != 0.0 && (want_phi || want_t)) /* once for both */
         h = radial_pis(o, w, c->sn, c->cn, c->dn);
@@ -779,18 +919,11 @@ static void crossing_phi_t(const umb_kx_orbit *o, int n, const crossing_pt *c, d
     }
     if (t && !(o->want & UMB_KX_TIME)) {
         *t = NAN;
-    } else if (t && o->from_inf && s < 1e-5) {
-        /* as r: the series at infinity. kerr.c's F = t_b + r_* has rate
-         * K/2 + a lambda - a^2 sin^2 theta at u = 0 (E = 1), so t_b = -r_*(r) + that sigma,
-         * error O(sigma^2) */
-        const double kq = o->eta + (o->lambda - o->a) * (o->lambda - o->a);
-        const double rate = 0.5 * kq + o->a * o->lambda - o->a * o->a * o->sin2_o;
-        *t = -(rate * s - tortoise(o, c->r));
+    } else if (t && o->from_inf && s < SERIES_SIGMA) {
+        *t = series_time(o, s, c->r); /* as r */
     } else if (t) {
         const double gt_v = 2.0 * (j0 + n) * o->gt_half;
-        const double tb = radial_time(o, w, c->sn, c->cn, c->dn, &h) + o->t_lin * s - o->t_start +
-                          (gt_v - o->gt_start);
-        *t = -tb;
+        *t = time_of(o, s, w, c->sn, c->cn, c->dn, &h, gt_v - o->gt_start);
     }
 }
 
@@ -868,21 +1001,41 @@ double umb_kx_phi(const umb_kx_orbit *o, double sigma)
  * arrangement). */
 static double pi_any(const umb_kx_orbit *o, double n, double sn, double cn, double dn);
 
+/* The R_J argument p = 1 - n sn^2 of pi_real at r_s (<= 0: past its pole), as
+ * ((r4 - r_s) r31 cn^2 + r43 (r_s - r1) sn^2) / ((r4 - r_s) r31): near the critical curve n sn^2
+ * is 1 to ~r43 and 1 - n sn^2 would lose that much of its precision (and R_J, ~1/p there, with
+ * it); these two terms have one sign wherever r4 > r_s. */
+static double pi_real_p(const umb_kx_orbit *o, double sn, double cn, double rs)
+{
+    const umb_kx_roots *q = &o->roots;
+    const double r31 = q->r3 - q->r1, r4s = q->r4 - rs;
+    return (r4s * r31 * cn * cn + q->r43 * (rs - q->r1) * sn * sn) / (r4s * r31);
+}
+
+/* pi_real from its R_J(cn^2, dn^2, 1, pi_real_p) (p > 0) */
+static double pi_real_of(const umb_kx_orbit *o, double w, double sn, double rs, double rj)
+{
+    const umb_kx_roots *q = &o->roots;
+    const double r31 = q->r3 - q->r1, r41 = q->r4 - q->r1, r43 = q->r43;
+    const double r4s = q->r4 - rs;
+    return w / r4s - r43 * r41 / (3.0 * r4s * r4s * r31) * (sn * sn * sn) * rj;
+}
+
 static double pi_real(const umb_kx_orbit *o, double w, double sn, double cn, double dn, double rs)
 {
     const umb_kx_roots *q = &o->roots;
-    const double r31 = q->r3 - q->r1, r41 = q->r4 - q->r1, r43 = q->r4 - q->r3;
+    const double r31 = q->r3 - q->r1, r41 = q->r4 - q->r1, r43 = q->r43;
     const double r4s = q->r4 - rs, r3s = q->r3 - rs;
     const double n = r3s * r41 / (r4s * r31);
     const double s3 = sn * sn * sn;
-    const double p = 1.0 - n * sn * sn;
+    const double p = pi_real_p(o, sn, cn, rs);
     if (!(p > 0.0)) {
         /* past the pole 1 - n sn^2 = 0, which is r = r_s: r+ above r4 on a FALL orbit, the
          * ray between it and infinity; (n/3) sn^3 R_J = Pi - w, Pi as a principal value */
         return w / r4s - r43 * r41 * (pi_any(o, n, sn, cn, dn) - w) / (n * r4s * r4s * r31);
     }
     const double rj = s3 != 0.0 ? umb_carlson_rj(cn * cn, dn * dn, 1.0, p) : 0.0;
-    return w / r4s - r43 * r41 / (3.0 * r4s * r4s * r31) * s3 * rj;
+    return w / r4s - r43 * r41 / (3.0 * r4s * r4s * r31) * s3 * rj; /* = pi_real_of */
 }
 
 /* An antiderivative of 1 / (1 + nu cn w) on [0, K] (|nu| != 1), at sn, cn, dn >= 0:
@@ -926,8 +1079,9 @@ static double cn_pole_antideriv(double nu, double m, double m1, double sn, doubl
         comb = log((cn * dn + sn * p2) * (dn + sn * snm)) - 0.5 * log1p(-mn * s2);
         if (lcoef)
             *lcoef = kappa / (1.0 - nu2);
-        else
-            comb -= log(fabs(1.0 - n * s2));
+        else /* |1 - n sn^2| = |1 + nu cn| |1 - nu cn| / (nu^2 - 1): for |nu| >> 1 (r_s = r+ with
+                the camera just above it) 1 - n sn^2 ~ (1 + nu cn)/nu^2 would be rounding */
+            comb -= log(fabs(1.0 + nu * cn)) + log(fabs(1.0 - nu * cn)) - log(nu2 - 1.0);
     }
     return (f_minus_pi_mn + kappa * comb) / (1.0 - nu2);
 }
@@ -1092,21 +1246,27 @@ static double radial_time_real(const umb_kx_orbit *o, double w, double sn, doubl
                             const horizon_pis *h)
 {
     const umb_kx_roots *q = &o->roots;
-    const double r31 = q->r3 - q->r1, r32 = q->r3 - q->r2, r41 = q->r4 - q->r1, r43 = q->r4 - q->r3;
+    const double r31 = q->r3 - q->r1, r32 = q->r3 - q->r2, r41 = q->r4 - q->r1, r43 = q->r43;
     const double cp = r41 / r31, s2 = sn * sn, s3 = s2 * sn;
     const double hd = o->dirw * o->c_r * 2.0 * r41 * sn * cn * dn / (r31 * cn * cn - r43 * s2);
-    const double pe = w - (s3 != 0.0 ? cp * s3 * umb_carlson_rd(cn * cn, dn * dn, 1.0) / 3.0 : 0.0);
-    const double ppi =
-        w +
-        (s3 != 0.0 ? cp * s3 * umb_carlson_rj(cn * cn, dn * dn, 1.0, 1.0 - cp * s2) / 3.0 : 0.0);
+    /* R_D, the R_J of Pi(c') and at a = 0 that of the horizon term, at one duplication */
+    /* 1 - c' sn^2 = (r31 cn^2 - r43 sn^2)/r31 = r43/(r - r3), small near the critical curve */
+    const double p[2] = {(r31 * cn * cn - r43 * s2) / r31,
+                         o->a == 0.0 ? pi_real_p(o, sn, cn, 2.0) : 0.0};
+    const int joint_h = o->a == 0.0 && p[1] > 0.0;
+    double rd = 0.0, rj[2] = {0.0, 0.0};
+    if (s3 != 0.0)
+        umb_carlson_rdj(cn * cn, dn * dn, 1.0, joint_h ? 2 : 1, p, &rd, rj);
+    const double pe = w - cp * s3 * rd / 3.0;
+    const double ppi = w + cp * s3 * rj[0] / 3.0;
     double sum = -0.5 * r31 * r32 * pe + 2.0 * r43 * ppi;
     if (o->a != 0.0) {
         const double a = o->a, lam = o->lambda, rp = o->rp, rm = o->rm;
         const double cpl = 2.0 * rp * (2.0 * rp - a * lam) / (rp - rm);
         const double cmi = -2.0 * rm * (2.0 * rm - a * lam) / (rp - rm);
         sum += cpl * h->p + cmi * h->m;
-    } else {
-        sum += 8.0 * pi_real(o, w, sn, cn, dn, 2.0); /* c_+ = 2 r+ (2 r+)/r+ = 8 at a = 0 */
+    } else { /* c_+ = 2 r+ (2 r+)/r+ = 8 at a = 0 */
+        sum += 8.0 * (joint_h ? pi_real_of(o, w, sn, 2.0, rj[1]) : pi_real(o, w, sn, cn, dn, 2.0));
     }
     /* dirw = -1: int_0^sigma f = (P(w_start) - P(w))/c_r */
     return hd + o->dirw * sum / o->c_r;
@@ -1200,11 +1360,12 @@ static void start_point(const umb_kx_orbit *o, double *sn, double *cn, double *d
     if (o->from_inf && (q->cls == UMB_KX_FALL || q->cls == UMB_KX_TURN)) {
         /* sn^2 = r31/r41, cn^2 = r43/r41, dn^2 = r43/r42 (w_start = w_inf > 0) */
         const double r31 = q->r3 - q->r1, r41 = q->r4 - q->r1, r42 = q->r4 - q->r2,
-                     r43 = q->r4 - q->r3;
+                     r43 = q->r43;
         *sn = sqrt(r31 / r41), *cn = sqrt(r43 / r41), *dn = sqrt(r43 / r42);
         return;
     }
-    umb_jacobi(o->w_start, o->m, o->m1, o->kk, sn, cn, dn);
+    /* a finite start: radial_init kept them */
+    *sn = o->jac_start[0], *cn = o->jac_start[1], *dn = o->jac_start[2];
 }
 
 /* sn, cn, dn: start_point's; h: the horizon integrals there. */
@@ -1245,12 +1406,19 @@ static void time_setup(umb_kx_orbit *o, double sn, double cn, double dn, const h
     }
     /* at infinity: sn^2 = r31/r41, cn^2 = r43/r41, dn^2 = r43/r42 */
     const double r31 = q->r3 - q->r1, r32 = q->r3 - q->r2, r41 = q->r4 - q->r1,
-                 r42 = q->r4 - q->r2, r43 = q->r4 - q->r3;
+                 r42 = q->r4 - q->r2, r43 = q->r43;
     const double s2 = r31 / r41, c2 = r43 / r41, d2 = r43 / r42, s3 = s2 * sn;
     const double cp = r41 / r31, w = o->w_start, mn = o->m / cp;
-    const double pe = w - cp * s3 * umb_carlson_rd(c2, d2, 1.0) / 3.0;
+    /* R_D, the R_J of Pi(m/c') and at a = 0 that of the horizon term, at one duplication */
+    /* 1 - (m/c') sn^2 = r43 (r42 + r31)/(r42 r41) at infinity, small near the critical curve */
+    const double p[2] = {r43 * (r42 + r31) / (r42 * r41),
+                         o->a == 0.0 ? pi_real_p(o, sn, cn, 2.0) : 0.0};
+    const int joint_h = o->a == 0.0 && p[1] > 0.0 && sn != 0.0;
+    double rd, rj[2] = {0.0, 0.0};
+    umb_carlson_rdj(c2, d2, 1.0, joint_h ? 2 : 1, p, &rd, rj);
+    const double pe = w - cp * s3 * rd / 3.0;
     /* Pi(c') less its logarithm: F - Pi(m/c'), then the finite part of the R_C term */
-    const double pireg = -mn * s3 * umb_carlson_rj(c2, d2, 1.0, 1.0 - mn * s2) / 3.0;
+    const double pireg = -mn * s3 * rj[0] / 3.0;
     double sum = -0.5 * r31 * r32 * pe + 2.0 * r43 * pireg;
     if (o->a != 0.0) {
         const double a = o->a, lam = o->lambda, rp = o->rp, rm = o->rm;
@@ -1258,12 +1426,13 @@ static void time_setup(umb_kx_orbit *o, double sn, double cn, double dn, const h
         const double cmi = -2.0 * rm * (2.0 * rm - a * lam) / (rp - rm);
         sum += cpl * h->p + cmi * h->m;
     } else {
-        sum += 8.0 * pi_real(o, w, sn, cn, dn, 2.0);
+        sum += 8.0 * (joint_h ? pi_real_of(o, w, sn, 2.0, rj[1]) : pi_real(o, w, sn, cn, dn, 2.0));
     }
     /* 2 r43/c_r sn/(2 cn dn) ln(4 cn^2 dn^2 / (1 - m sn^2/c')) - 2 ln r43 (the r43 of the pole
      * 1 - c' sn^2 = r43/(r - r3)), combined with cn^2 dn^2 = r43^2/(r41 r42); then + 2 ln 2 from
      * r_*'s 2 ln(r/2), and the r3 of r'/(r - r3) -> -r - r3 */
-    const double logs = 2.0 * log(4.0 * r43 / (r41 * r42 * (1.0 - mn * s2))) + 2.0 * log(2.0);
+    /* (1 - m sn^2/c' = p[0] = r43 (r42 + r31)/(r42 r41): the r43 cancels) */
+    const double logs = 2.0 * log(4.0 / (r42 + r31)) + 2.0 * log(2.0);
     o->t_start = -(q->r3 + logs) + o->dirw * sum / o->c_r;
 }
 
@@ -1280,26 +1449,42 @@ double umb_kx_time(const umb_kx_orbit *o, double sigma)
     double gt = 0.0, gphi;
     if (o->polar_motion && o->eta * o->big_a > 0.0)
         angular_cumulative(o, o->v_start + o->c_th * sigma, &gphi, &gt, NULL);
-    return -(radial_time(o, w, sn, cn, dn, &h) + o->t_lin * sigma - o->t_start + (gt - o->gt_start));
+    return time_of(o, sigma, w, sn, cn, dn, &h, gt - o->gt_start);
+}
+
+double umb_kx_radial_time(const umb_kx_orbit *o, double sigma)
+{
+    if (!(o->want & UMB_KX_TIME) || o->roots.cls == UMB_KX_COMPLEX4)
+        return NAN;
+    if (o->from_inf && sigma < SERIES_SIGMA)
+        return series_time(o, sigma, series_radius(o, sigma));
+    double sn, cn, dn;
+    const double w = o->w_start + o->dirw * o->c_r * sigma;
+    umb_jacobi(w, o->m, o->m1, o->kk, &sn, &cn, &dn);
+    horizon_pis h = {0.0, 0.0};
+    if (o->a != 0.0)
+        h = radial_pis(o, w, sn, cn, dn);
+    return time_of(o, sigma, w, sn, cn, dn, &h, 0.0);
 }
 
 /* ---------------------------------------------------------------------------------------- */
 /* The trace                                                                                 */
 
-int umb_kx_trace(const umb_kerr_ray *ray, const umb_trace_opts *opts, umb_trace_result *res,
-                 umb_kerr_detail *det)
+int umb_kx_trace(const umb_kerr_ray *ray, const umb_trace_opts *opts, umb_trace_result *out,
+                 umb_kerr_detail *det_out)
 {
+    /* the time's constants only at a disk hit (time_constants): most rays escape or fall in.
+     * res and det are local until the trace is known to be covered. */
     umb_kx_orbit o;
-    if (umb_kx_orbit_init(&o, ray, UMB_KX_PHI | (opts->need_time ? UMB_KX_TIME : 0u)) != 0)
+    if (umb_kx_orbit_init(&o, ray, UMB_KX_PHI) != 0)
         return -1;
     /* phi is measured from the start (kerr_exact.h); a camera off azimuth 0 (camera.c rotates
      * n0, dn0 about z) adds its own. On the axis the lambda = 0 departure is already absolute. */
     const double phi_o = ray->n0[0] != 0.0 || ray->n0[1] != 0.0 ? atan2(ray->n0[1], ray->n0[0])
                                                                 : 0.0;
+    umb_trace_result rr, *res = &rr;
+    umb_kerr_detail dd, *det = &dd;
     umb_trace_result_reset(res, ray->u0);
-    umb_kerr_detail dd;
-    if (!det)
-        det = &dd;
     det->n_cross = 0;
     det->theta_inf = det->phi_inf = 0.0;
     det->drift_r = det->drift_ang = 0.0;
@@ -1309,7 +1494,7 @@ int umb_kx_trace(const umb_kerr_ray *ray, const umb_trace_opts *opts, umb_trace_
         crossing_pt c;
         if (res->steps >= opts->max_steps) { /* as analytic.c: evaluations capped like steps */
             res->hit = UMB_HIT_UNRESOLVED;
-            return 0;
+            goto done;
         }
         if (!crossing_at(&o, k, &c))
             break;
@@ -1319,6 +1504,8 @@ int umb_kx_trace(const umb_kerr_ray *ray, const umb_trace_opts *opts, umb_trace_
             det->r_cross[det->n_cross++] = r;
         if (!(opts->disk && r >= opts->r_in && r <= opts->r_out))
             continue;
+        if (opts->need_time && time_constants(&o) != 0)
+            return -1;
         double phi, t;
         crossing_phi_t(&o, k, &c, &phi, opts->need_time ? &t : NULL);
         if (phi_o != 0.0)
@@ -1341,7 +1528,7 @@ int umb_kx_trace(const umb_kerr_ray *ray, const umb_trace_opts *opts, umb_trace_
         res->phi_end = s / o.e;
         det->mino = res->phi_end;
         res->steps++;
-        return 0;
+        goto done;
     }
     res->order = n;
     res->phi_end = o.sigma_end / o.e;
@@ -1364,5 +1551,9 @@ int umb_kx_trace(const umb_kerr_ray *ray, const umb_trace_opts *opts, umb_trace_
         res->hit = UMB_HIT_HORIZON;
         res->rmin = o.rp;
     }
+done:
+    *out = rr;
+    if (det_out)
+        *det_out = dd;
     return 0;
 }
