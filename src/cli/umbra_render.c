@@ -257,13 +257,16 @@ static int write_exr(umb_outfile *out, const umb_scene *sc, const umb_image *img
     char software[128];
     snprintf(software, sizeof software, PROG " %s", UMBRA_VERSION);
 
-    umb_exr_attr at[16 + UMB_CH_COUNT + UMB_SCENE_MAX_ANIM];
+    umb_exr_attr at[24 + UMB_CH_COUNT + UMB_SCENE_MAX_ANIM];
     char errtext[2048];
     char chdoc[UMB_CH_COUNT][64];
     char chdef[UMB_CH_COUNT][320];
     int na = 0;
     at[na++] = (umb_exr_attr){"software", UMB_EXR_ATTR_STRING, software, 0, 0};
     at[na++] = (umb_exr_attr){"capDate", UMB_EXR_ATTR_STRING, date, 0, 0};
+    /* The colour space by name besides the chromaticities: OpenImageIO (and OCIO transforms in
+     * oiiotool) take it as the source space, which the chromaticities alone do not give. */
+    at[na++] = (umb_exr_attr){"oiio:ColorSpace", UMB_EXR_ATTR_STRING, "ACEScg", 0, 0};
     at[na++] = (umb_exr_attr){"umbra:scene", UMB_EXR_ATTR_STRING, yaml, 0, 0};
     at[na++] = (umb_exr_attr){"umbra:version", UMB_EXR_ATTR_STRING, UMBRA_VERSION, 0, 0};
     at[na++] = (umb_exr_attr){"umbra:integrator", UMB_EXR_ATTR_STRING,
