@@ -66,15 +66,15 @@ got=$("$UMBRA_EXRCHECK" "$T/two.exr" --channels | awk '{print $1}' | sort | tr '
   --set image.height=8 --quiet || fail "rk4 render"
 [ "$("$UMBRA_EXRCHECK" "$T/rk4.exr" --attr umbra:integrator)" = rk4 ] && pass "--set integrator.method" || fail "rk4 attr"
 "$UMBRA_EXRCHECK" "$T/rk4.exr" | grep -q "size: 8x8" && pass "--set image size" || fail "size"
-# the spectral part: its own part, JCGT 2021 names (decimal comma) and attributes
-"$UMBRA_RENDER" "$T/small.yaml" -o "$T/spec.exr" --set 'output.spectral={bins: 4, min: 380, max: 780}' \
+# the two-part spectral layout (output.spectral.part: separate): JCGT 2021 names (decimal comma) and attributes
+"$UMBRA_RENDER" "$T/small.yaml" -o "$T/spec.exr" --set 'output.spectral={bins: 4, min: 380, max: 780, part: separate}' \
   --quiet || fail "spectral render"
 "$UMBRA_EXRCHECK" "$T/spec.exr" | grep -q "parts: 2" && pass "two parts" || fail "parts: $("$UMBRA_EXRCHECK" "$T/spec.exr" | head -3)"
 [ "$("$UMBRA_EXRCHECK" "$T/spec.exr" --part 0 --attr name)" = rgba ] && pass "part 0 is rgba" || fail "part 0 name"
 [ "$("$UMBRA_EXRCHECK" "$T/spec.exr" --part 1 --attr name)" = spectral ] && pass "part 1 is spectral" || fail "part 1 name"
 got=$("$UMBRA_EXRCHECK" "$T/spec.exr" --part 1 --channels | awk '{print $1}' | tr '\n' ' ')
 [ "$got" = "S0.430nm S0.530nm S0.630nm S0.730nm " ] && pass "spectral channel names" || fail "spectral names '$got'"
-"$UMBRA_RENDER" "$T/small.yaml" -o "$T/spec2.exr" --set output.spectral.bins=16 --quiet || fail "16 bins"
+"$UMBRA_RENDER" "$T/small.yaml" -o "$T/spec2.exr" --set output.spectral.bins=16 --set output.spectral.part=separate --quiet || fail "16 bins"
 "$UMBRA_EXRCHECK" "$T/spec2.exr" --part 1 --channels | grep -q "^S0.392,5nm" && pass "decimal comma" || fail "no S0.392,5nm"
 [ "$("$UMBRA_EXRCHECK" "$T/spec.exr" --part 1 --attr spectralLayoutVersion)" = "1.0" ] && pass "spectralLayoutVersion" || fail "spectralLayoutVersion"
 [ "$("$UMBRA_EXRCHECK" "$T/spec.exr" --part 1 --attr emissiveUnits)" = "W.m^-2.sr^-1" ] && pass "emissiveUnits" || fail "emissiveUnits"

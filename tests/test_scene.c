@@ -154,6 +154,8 @@ static void check_defaults(const umb_scene *s)
     CHECK_INT(s->output.aovs, UMB_AOV_ALL);
     CHECK_INT(s->output.exposure_auto, 1);
     CHECK_INT(s->output.compression, UMB_COMPRESSION_ZIP);
+    CHECK_INT(s->output.half, 0);
+    CHECK_INT(s->output.spectral.part, UMB_SPECTRAL_FIRST);
 }
 
 static void test_defaults(void)
@@ -496,7 +498,18 @@ static void test_unknown_keys(void)
 {
     EXPECT_MSG("camera:\n  fov: 40\n  foo: 1\n", NOSETS,
                "config/scenes/x.yaml:3: unknown key 'camera.foo' (known keys in camera: model, "
+               "distance, fov, screen, inclination, roll, azimuth, yaw, pitch); did you mean "
+               "'camera.fov'?");
+    /* "did you mean": the nearest name within two edits, in the key's own section */
+    EXPECT_MSG("camera:\n  zoom: 1\n", NOSETS,
+               "config/scenes/x.yaml:2: unknown key 'camera.zoom' (known keys in camera: model, "
                "distance, fov, screen, inclination, roll, azimuth, yaw, pitch)");
+    EXPECT_ERR("", SETS("camera.incination=1"), "unknown key 'camera.incination'",
+               "; did you mean 'camera.inclination'?", "known keys in camera");
+    EXPECT_ERR("", SETS("imgae.width=1"), "unknown key 'imgae'", "; did you mean 'image'?",
+               "known sections");
+    EXPECT_ERR("", SETS("output.spectral.bin=1"), "unknown key 'output.spectral.bin'",
+               "; did you mean 'output.spectral.bins'?", "known keys in output.spectral");
     EXPECT_ERR("image:\n  width: 10\nlights:\n  - sun\n", NOSETS, "x.yaml:3:",
                "unknown key 'lights'",
                "spacetime, camera, image, disk, integrator, sky, animation, output");
@@ -759,8 +772,8 @@ static void test_print_keys(void)
                           "image.samples", "disk.enabled", "disk.outer", "disk.temperature",
                           "disk.profile", "integrator.method", "integrator.tolerance",
                           "integrator.step", "integrator.max_steps", "output.path",
-                          "output.exposure", "output.compression", "output.spectral.bins",
-                          "output.spectral.min", "output.spectral.max"};
+                          "output.exposure", "output.compression", "output.half", "output.spectral.bins",
+                          "output.spectral.min", "output.spectral.max", "output.spectral.part"};
     for (size_t i = 0; i < sizeof keys / sizeof *keys; i++) {
         char cell[64];
         snprintf(cell, sizeof cell, "| `%s` |", keys[i]);
@@ -772,7 +785,7 @@ static void test_print_keys(void)
     int lines = 0;
     for (char *p = buf; *p; p++)
         lines += *p == '\n';
-    CHECK_INT(lines, 2 + 44);   /* header, rule, one row per key */
+    CHECK_INT(lines, 2 + 46);   /* header, rule, one row per key */
     free(buf);
 }
 

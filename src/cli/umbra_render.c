@@ -12,11 +12,13 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
 
 #include "aov/aov_table.h"
+#include "io/escape.h"
 #include "io/exr.h"
 #include "io/outfile.h"
 #include "physics/colour.h"
@@ -27,19 +29,72 @@
 
 #define PROG "umbra-render"
 
-static void usage(FILE *out)
+/* The synopsis alone (a missing scene file); --help adds a line for each option. */
+static void synopsis(FILE *out)
 {
     fprintf(out,
             "usage: " PROG " SCENE.yaml [-o OUT.exr] [--set key=value ...] [--stats FILE.json]\n"
             "                    [--threads N] [--frames LIST] [--cache-memory SIZE] [--quiet]\n"
-            "       " PROG " --keys      print every scene key (Markdown table)\n"
-            "       " PROG " --channels  print every output channel (Markdown table)\n"
-            "       " PROG " --version\n"
+            "       " PROG " --keys | --channels | --version | --help\n");
+}
+
+static void usage(FILE *out)
+{
+    synopsis(out);
+    fprintf(out,
             "Renders a Schwarzschild or Kerr black hole to a linear ACEScg OpenEXR with physics "
             "AOVs.\n"
-            "--frames LIST renders a sequence, frame f at scene time f / animation.fps: LIST is "
-            "N, N-M, N-MxSTEP\n"
-            "or a comma list of them (1-100, 1-100x2, 1,5,9, 1-10,20,30-40x5).\n");
+            "Every option that takes a value also takes it as --option=value.\n"
+            "  -o, --output OUT.exr     the EXR to write (overrides output.path; .exr only: "
+            "umbra-tonemap makes PNG/JPEG/TIFF)\n"
+            "  --set key=value          override one scene key (repeatable; see --keys)\n"
+            "  --stats FILE.json        also write the render's statistics as JSON ('-': to "
+            "stdout, single renders)\n"
+            "  --threads N              worker threads, 1 to 4096 (default: all cores)\n"
+            "  --frames LIST            render a sequence, frame f at scene time f / "
+            "animation.fps; LIST is N, N-M,\n"
+            "                           N-MxSTEP or a comma list of them (1-100x2, 1,5,9, "
+            "1-10,20,30-40x5)\n"
+            "  --cache-memory SIZE      memory for a sequence's trace cache (e.g. 2G, 512M; 0: "
+            "no cache)\n"
+            "  -q, --quiet              no progress or summary lines\n"
+            "  --keys                   print every scene key (Markdown table) and exit\n"
+            "  --channels               print every output channel (Markdown table) and exit\n"
+            "  --version                print the version and exit\n"
+            "  -h, --help               print this help and exit\n");
+}
+
+/* 1 if path ends in ".exr", any case. */
+static int exr_extension(const char *path)
+{
+    const size_t n = strlen(path);
+    return n >= 4 && strcasecmp(path + n - 4, ".exr") == 0;
+}
+
+/* The value of an option that takes one: "--opt=value" gives the text after '=', "--opt value"
+ * the next argument (advancing *i). NULL: a is not this option, or it lacks its value
+ * (*missing set). */
+static const char *option_value(const char *a, const char *name, const char *alt, int argc,
+                                char **argv, int *i, int *missing)
+{
+    const char *names[2] = {name, alt};
+    for (int k = 0; k < 2; k++) {
+        const char *n = names[k];
+        if (!n)
+            continue;
+        const size_t len = strlen(n);
+        if (strncmp(a, n, len) != 0)
+            continue;
+        if (a[len] == '=' && n[1] == '-')
+            return a + len + 1;
+        if (a[len] == '\0') {
+            if (*i + 1 < argc)
+                return argv[++*i];
+            *missing = 1;
+            return NULL;
+        }
+    }
+    return NULL;
 }
 
 typedef struct {
@@ -92,17 +147,14 @@ static void format_error(const umb_image *img, char *buf, size_t n)
     }
 }
 
-/* Writes the stats JSON into the open outfile: formatted in memory, then one checked write. */
-static int write_stats(umb_outfile *out, const umb_scene *sc, const umb_image *img, char *err,
-                       size_t errlen)
+/* The stats JSON, formatted in memory (the caller frees *text). Returns 0, or -1 (no memory). */
+static int format_stats(const umb_scene *sc, const umb_image *img, char **textp, size_t *lenp)
 {
     char *text = NULL;
     size_t len = 0;
     FILE *f = open_memstream(&text, &len);
-    if (!f) {
-        snprintf(err, errlen, "%s: cannot write: %s", out->path, strerror(errno));
+    if (!f)
         return -1;
-    }
     const double rps = img->seconds > 0 ? img->rays / img->seconds : 0.0;
     fprintf(f, "{\n");
     fprintf(f, "  \"version\": \"%s\",\n", UMBRA_VERSION);
@@ -113,7 +165,9 @@ static int write_stats(umb_outfile *out, const umb_scene *sc, const umb_image *i
     fprintf(f, "  \"rays_per_second\": %.1f,\n", rps);
     fprintf(f, "  \"threads\": %d,\n", img->threads);
     fprintf(f, "  \"integrator\": \"%s\",\n", umb_render_method_name(sc->integrator.method));
-    fprintf(f, "  \"tolerance\": %.17g,\n", sc->integrator.tolerance);
+    /* rk4 (a fixed step) and the seed (a fixed budget) have no tolerance */
+    if (sc->integrator.method != UMB_METHOD_RK4 && sc->integrator.method != UMB_METHOD_SEED)
+        fprintf(f, "  \"tolerance\": %.17g,\n", sc->integrator.tolerance);
     fprintf(f, "  \"step\": %.17g,\n", sc->integrator.step);
     fprintf(f, "  \"max_steps\": %ld,\n", sc->integrator.max_steps);
     fprintf(f, "  \"steps_total\": %lld,\n", img->steps);
@@ -157,13 +211,43 @@ static int write_stats(umb_outfile *out, const umb_scene *sc, const umb_image *i
     fprintf(f, "}\n");
     const int ferr = ferror(f);
     if (fclose(f) != 0 || ferr || !text) {
-        snprintf(err, errlen, "%s: cannot write: %s", out->path, strerror(ENOMEM));
         free(text);
+        return -1;
+    }
+    *textp = text;
+    *lenp = len;
+    return 0;
+}
+
+/* Writes the stats JSON into the open outfile: formatted in memory, then one checked write. */
+static int write_stats(umb_outfile *out, const umb_scene *sc, const umb_image *img, char *err,
+                       size_t errlen)
+{
+    char *text;
+    size_t len;
+    if (format_stats(sc, img, &text, &len) != 0) {
+        snprintf(err, errlen, "%s: cannot write: %s", out->path, strerror(ENOMEM));
         return -1;
     }
     const int rc = umb_outfile_write(out, text, len, err, errlen);
     free(text);
     return rc;
+}
+
+/* --stats -: the JSON on stdout, once the EXR is published. */
+static int print_stats(const umb_scene *sc, const umb_image *img, char *err, size_t errlen)
+{
+    char *text;
+    size_t len;
+    if (format_stats(sc, img, &text, &len) != 0) {
+        snprintf(err, errlen, "--stats -: cannot format the statistics: %s", strerror(ENOMEM));
+        return -1;
+    }
+    const int bad = fwrite(text, 1, len, stdout) != len || fflush(stdout) != 0;
+    if (bad)
+        snprintf(err, errlen, "--stats -: cannot write to stdout: %s", strerror(errno));
+    free(text);
+    return bad ? -1 : 0;
 }
 
 static void print_channels(void)
@@ -241,11 +325,20 @@ static int timecode(long f, double fps, int *bits)
 static int write_exr(umb_outfile *out, const umb_scene *sc, const umb_image *img,
                      const char *yaml, const frame_info *fi, char *err, size_t errlen)
 {
-    umb_exr_channel ch[4 + UMB_CH_COUNT];
+    /* RGBA, the AOVs, then the spectral channels (in this part or the next) */
+    umb_exr_channel *ch = calloc((size_t)(4 + UMB_CH_COUNT + img->bins), sizeof *ch);
+    char(*names)[32] = calloc((size_t)(img->bins > 0 ? img->bins : 1), sizeof *names);
+    if (!ch || !names) {
+        free(ch);
+        free(names);
+        snprintf(err, errlen, "out of memory");
+        return -1;
+    }
     int n = 0;
     static const char *const rgba_names[4] = {"R", "G", "B", "A"};
+    const umb_exr_pixel_type beauty = sc->output.half ? UMB_EXR_HALF : UMB_EXR_FLOAT;
     for (int k = 0; k < 4; k++)
-        ch[n++] = (umb_exr_channel){rgba_names[k], img->rgba[k], UMB_EXR_FLOAT};
+        ch[n++] = (umb_exr_channel){rgba_names[k], img->rgba[k], beauty};
     for (int k = 0; k < UMB_CH_COUNT; k++)
         if (img->aov[k])
             ch[n++] = (umb_exr_channel){umb_aov_table[k].channel, img->aov[k], UMB_EXR_FLOAT};
@@ -257,7 +350,7 @@ static int write_exr(umb_outfile *out, const umb_scene *sc, const umb_image *img
     char software[128];
     snprintf(software, sizeof software, PROG " %s", UMBRA_VERSION);
 
-    umb_exr_attr at[24 + UMB_CH_COUNT + UMB_SCENE_MAX_ANIM];
+    umb_exr_attr at[26 + UMB_CH_COUNT + UMB_SCENE_MAX_ANIM];
     char errtext[2048];
     char chdoc[UMB_CH_COUNT][64];
     char chdef[UMB_CH_COUNT][320];
@@ -319,26 +412,15 @@ static int write_exr(umb_outfile *out, const umb_scene *sc, const umb_image *img
         at[na++] = (umb_exr_attr){chdoc[k], UMB_EXR_ATTR_STRING, chdef[k], 0, 0};
     }
 
-    umb_exr_part parts[2] = {{NULL, img->width, img->height, ch, n, at, na, 1, {0}}};
-    memcpy(parts[0].chromaticities, umb_acescg_chromaticities, sizeof parts[0].chromaticities);
-    if (img->bins == 0)
-        return umb_exr_write_to(out, parts, 1, (umb_exr_compression)sc->output.compression,
-                                err, errlen);
-
-    /* Spectral channels get a part of their own: in the first part Nuke would collapse
-     * S0.400nm and S0.700nm into one layer name. */
+    /* The spectral channels (JCGT 2021 layout): by default in the first part, where
+     * single-part readers (spectral-exr's EXRSpectralImage, OpenImageIO subimage 0) look; as an
+     * option in a part of their own, where Nuke does not fold S0.400nm and S0.700nm into one
+     * layer. */
     const size_t npix = (size_t)img->width * img->height;
-    umb_exr_channel *sch = calloc((size_t)img->bins, sizeof *sch);
-    char(*names)[32] = calloc((size_t)img->bins, sizeof *names);
-    if (!sch || !names) {
-        free(sch);
-        free(names);
-        snprintf(err, errlen, "out of memory");
-        return -1;
-    }
+    const int nbeauty = n;
     for (int b = 0; b < img->bins; b++) {
         spectral_name(img->lambda[b], names[b], sizeof names[b]);
-        sch[b] = (umb_exr_channel){names[b], img->spectral + (size_t)b * npix, UMB_EXR_FLOAT};
+        ch[n++] = (umb_exr_channel){names[b], img->spectral + (size_t)b * npix, UMB_EXR_FLOAT};
     }
     const umb_exr_attr sat[] = {
         {"spectralLayoutVersion", UMB_EXR_ATTR_STRING, "1.0", 0, 0},
@@ -346,13 +428,24 @@ static int write_exr(umb_outfile *out, const umb_scene *sc, const umb_image *img
         {"software", UMB_EXR_ATTR_STRING, software, 0, 0},
         {"umbra:version", UMB_EXR_ATTR_STRING, UMBRA_VERSION, 0, 0},
     };
-    parts[0].name = "rgba";
-    parts[1] = (umb_exr_part){"spectral", img->width, img->height, sch, img->bins, sat,
-                              (int)(sizeof sat / sizeof *sat), 1, {0}};
-    memcpy(parts[1].chromaticities, umb_acescg_chromaticities, sizeof parts[1].chromaticities);
-    const int rc = umb_exr_write_to(out, parts, 2, (umb_exr_compression)sc->output.compression,
-                                    err, errlen);
-    free(sch);
+    const int separate = img->bins > 0 && sc->output.spectral.part == UMB_SPECTRAL_SEPARATE;
+    if (img->bins > 0 && !separate) {
+        at[na++] = sat[0];
+        at[na++] = sat[1];
+    }
+    umb_exr_part parts[2] = {
+        {NULL, img->width, img->height, ch, separate ? nbeauty : n, at, na, 1, {0}}};
+    memcpy(parts[0].chromaticities, umb_acescg_chromaticities, sizeof parts[0].chromaticities);
+    if (separate) {
+        parts[0].name = "rgba";
+        parts[1] = (umb_exr_part){"spectral", img->width, img->height, ch + nbeauty, img->bins,
+                                  sat, (int)(sizeof sat / sizeof *sat), 1, {0}};
+        memcpy(parts[1].chromaticities, umb_acescg_chromaticities,
+               sizeof parts[1].chromaticities);
+    }
+    const int rc = umb_exr_write_to(out, parts, separate ? 2 : 1,
+                                    (umb_exr_compression)sc->output.compression, err, errlen);
+    free(ch);
     free(names);
     return rc;
 }
@@ -489,11 +582,33 @@ fail:
     return -1;
 }
 
+/* The largest finite half (IEEE 754 binary16): a larger value would be stored as Inf. */
+#define HALF_MAX 65504.0f
+
+/* output.half: beauty values beyond half's range saturate at +-HALF_MAX and are counted, as the
+ * float path saturates at +-FLT_MAX (render.c), so a file never holds Inf. */
+static void saturate_half(umb_image *img)
+{
+    const size_t npix = (size_t)img->width * img->height;
+    for (int k = 0; k < 4; k++)
+        for (size_t i = 0; i < npix; i++) {
+            float *v = &img->rgba[k][i];
+            if (fabsf(*v) > HALF_MAX) {
+                *v = *v > 0.0f ? HALF_MAX : -HALF_MAX;
+                img->saturated++;
+            }
+        }
+}
+
 /* The EXR and the stats file, each written to its temporary, then both renamed into place:
  * a run publishes all its outputs or none. */
 static int publish(const umb_scene *sc, const umb_image *img, const char *yaml,
                    const char *stats_path, const frame_info *fi, char *err, size_t errlen)
 {
+    if (stats_path && !strcmp(stats_path, "-")) /* stdout: after the EXR is in place */
+        return publish(sc, img, yaml, NULL, fi, err, errlen) || print_stats(sc, img, err, errlen)
+                   ? -1
+                   : 0;
     umb_outfile exr, stats;
     umb_outfile *both[2] = {&exr, &stats};
     const int n = stats_path ? 2 : 1;
@@ -532,6 +647,8 @@ static int render_one(const umb_scene *sc, const char *stats_path, const frame_i
     }
     if (ps.shown)
         fprintf(stderr, "\r\033[K");
+    if (sc->output.half)
+        saturate_half(&img);
     int rc = publish(sc, &img, yaml ? yaml : "", stats_path, fi, err, sizeof err);
     if (rc != 0) {
         fprintf(stderr, PROG ": %s\n", err);
@@ -548,9 +665,9 @@ static int render_one(const umb_scene *sc, const char *stats_path, const frame_i
                 sc->output.path);
         if (img.saturated > 0)
             fprintf(stderr,
-                    PROG ": warning: %lld beauty values exceed the float32 range and were "
+                    PROG ": warning: %lld beauty values exceed the %s range and were "
                     "saturated; lower output.exposure\n",
-                    img.saturated);
+                    img.saturated, sc->output.half ? "half (65504)" : "float32");
         if (img.error.pixels > 0) {
             char text[2048];
             format_error(&img, text, sizeof text);
@@ -636,7 +753,8 @@ int main(int argc, char **argv)
 
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
-        const int more = i + 1 < argc;
+        const char *v;
+        int miss = 0;
         if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
             usage(stdout);
             return 0;
@@ -649,46 +767,42 @@ int main(int argc, char **argv)
         } else if (!strcmp(a, "--channels")) {
             print_channels();
             return 0;
-        } else if (!strcmp(a, "-o") || !strcmp(a, "--output")) {
-            if (!more) goto missing;
-            out_path = argv[++i];
-        } else if (!strcmp(a, "--set")) {
-            if (!more) goto missing;
-            sets[nsets++] = argv[++i];
-        } else if (!strncmp(a, "--set=", 6)) {
-            sets[nsets++] = a + 6;
-        } else if (!strcmp(a, "--stats")) {
-            if (!more) goto missing;
-            stats_path = argv[++i];
-        } else if (!strcmp(a, "--threads")) {
-            if (!more) goto missing;
+        } else if ((v = option_value(a, "--output", "-o", argc, argv, &i, &miss))) {
+            out_path = v;
+        } else if ((v = option_value(a, "--set", NULL, argc, argv, &i, &miss))) {
+            sets[nsets++] = v;
+        } else if ((v = option_value(a, "--stats", NULL, argc, argv, &i, &miss))) {
+            stats_path = v;
+        } else if ((v = option_value(a, "--threads", NULL, argc, argv, &i, &miss))) {
             char *end;
-            const long t = strtol(argv[++i], &end, 10);
-            if (*end || t < 1 || t > 4096) {
+            const long t = strtol(v, &end, 10);
+            if (!*v || *end || t < 1 || t > 4096) {
                 fprintf(stderr, PROG ": --threads: '%s' is not allowed (a whole number 1 to 4096)\n",
-                        argv[i]);
+                        v);
+                free(frames.f);
                 return 2;
             }
             threads = (int)t;
-        } else if (!strcmp(a, "--frames")) {
-            if (!more) goto missing;
+        } else if ((v = option_value(a, "--frames", NULL, argc, argv, &i, &miss))) {
             free(frames.f);
-            if (parse_frames(argv[++i], &frames, err, sizeof err) != 0) {
+            if (parse_frames(v, &frames, err, sizeof err) != 0) {
                 fprintf(stderr, PROG ": %s\n", err);
                 return 2;
             }
             sequence = 1;
-        } else if (!strcmp(a, "--cache-memory")) {
-            if (!more) goto missing;
-            if (umb_sequence_parse_budget(argv[++i], &cache_memory, err, sizeof err) != 0) {
+        } else if ((v = option_value(a, "--cache-memory", NULL, argc, argv, &i, &miss))) {
+            if (umb_sequence_parse_budget(v, &cache_memory, err, sizeof err) != 0) {
                 fprintf(stderr, PROG ": %s\n", err);
                 free(frames.f);
                 return 2;
             }
+        } else if (miss) {
+            goto missing;
         } else if (!strcmp(a, "-q") || !strcmp(a, "--quiet")) {
             quiet = 1;
         } else if (a[0] == '-' && a[1]) {
             fprintf(stderr, PROG ": unknown option '%s' (see " PROG " --help)\n", a);
+            free(frames.f);
             return 2;
         } else if (!scene_path) {
             scene_path = a;
@@ -703,7 +817,13 @@ int main(int argc, char **argv)
         return 2;
     }
     if (!scene_path) {
-        usage(stderr);
+        synopsis(stderr);
+        free(frames.f);
+        return 2;
+    }
+    if (stats_path && !strcmp(stats_path, "-") && sequence) {
+        fprintf(stderr, PROG ": --stats -: stdout takes a single render's statistics; with "
+                        "--frames give a file pattern (s.json: s.0001.json, ...)\n");
         free(frames.f);
         return 2;
     }
@@ -721,6 +841,25 @@ int main(int argc, char **argv)
     if (!sc.output.path || check_outputs(&sc, scene_path, stats_path,
                                          sequence ? &frames : NULL, err, sizeof err) != 0) {
         fprintf(stderr, PROG ": %s\n", sc.output.path ? err : "out of memory");
+        umb_scene_free(&sc);
+        free(frames.f);
+        return 1;
+    }
+    /* after the path checks, which say more about a device, a directory or an input */
+    const char *given = out_path ? "-o" : "output.path";
+    if (sc.output.path && !strcmp(sc.output.path, "-")) {
+        fprintf(stderr, PROG ": %s -: an EXR cannot go to stdout (it is written whole, then "
+                        "renamed into place); give a file name ending in .exr\n", given);
+        umb_scene_free(&sc);
+        free(frames.f);
+        return 1;
+    }
+    if (sc.output.path && !exr_extension(sc.output.path)) {
+        char shown[512];
+        umb_escape(shown, sizeof shown, sc.output.path, (size_t)-1);
+        fprintf(stderr, PROG ": %s '%s': umbra-render writes OpenEXR only, so the name must end "
+                        "in .exr; make a PNG, JPEG or TIFF from the EXR with umbra-tonemap "
+                        "(build/umbra-tonemap OUT.exr -o %s)\n", given, shown, shown);
         umb_scene_free(&sc);
         free(frames.f);
         return 1;

@@ -25,10 +25,11 @@ static int same_str(const char *a, const char *b)
  * (umb_render_same_geodesics), what the cache recorded or keeps tables for (same_shading), or
  * what a frame may change (animation.time; animation.fps, output.path, the keyframe curves (anim:
  * their values at the frame are the fields compared) and
- * output.compression, which no pixel depends on). A new field changes the struct's size, and
+ * output.compression, output.half and output.spectral.part, which no pixel depends on: the
+ * writer applies them). A new field changes the struct's size, and
  * this assertion then asks for it to be classified here (64-bit ABIs; others skip it). */
 #if UINTPTR_MAX == 0xFFFFFFFFFFFFFFFFu
-_Static_assert(sizeof(umb_scene) == 336,
+_Static_assert(sizeof(umb_scene) == 344,
                "umb_scene changed: classify the new field in umb_render_same_geodesics or "
                "same_shading (src/render/trace_cache.c), then update this size");
 #endif

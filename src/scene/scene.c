@@ -67,6 +67,8 @@ static const char *const model_words[] = {"pinhole", "distant", NULL};
 static const char *const profile_words[] = {"novikov-thorne", "shakura-sunyaev", NULL};
 static const char *const method_words[] = {"dopri5", "rk4", "seed", "analytic", "auto", NULL};
 static const char *const compression_words[] = {"zip", "zips", "piz", "rle", "none", NULL};
+static const char *const spectral_part_words[] = {"first", "separate", NULL};
+_Static_assert(UMB_SPECTRAL_FIRST == 0 && UMB_SPECTRAL_SEPARATE == 1, "spectral_part_words order");
 static const char *const sky_words[] = {"none", "starfield", "map", NULL};
 static const char *const isco_word[] = {"isco", NULL};
 static const char *const auto_word[] = {"auto", NULL};
@@ -239,9 +241,15 @@ static const key_spec schema[] = {
     {.key = "output.compression", .type = T_ENUM, .def = "zip", .words = compression_words,
      .allowed = "zip, zips, piz, rle, none (lossless only)",
      .meaning = "OpenEXR compression", AT(output.compression)},
+    {.key = "output.half", .type = T_BOOL, .def = "false", .words = bool_words,
+     .allowed = "true or false",
+     .meaning = "store R,G,B,A as half float (the AOVs stay float32); values beyond 65504 "
+                "saturate",
+     AT(output.half)},
     /* Sub-mapping keys (section.sub.name) stay together at the end of their section. */
     {.key = "output.spectral.bins", .type = T_INT, .def = "0", .allowed = "0 to 1000",
-     .meaning = "spectral bins in the EXR's `spectral` part; 0 = no spectral output or work",
+     .meaning = "spectral channels in the EXR (see output.spectral.part); 0 = no spectral "
+                "output or work",
      .bounds = LO_INC | HI_INC, .lo = 0, .hi = 1000, AT(output.spectral.bins)},
     {.key = "output.spectral.min", .type = T_FLOAT, .def = "380", .allowed = "100 to 100000 nm",
      .meaning = "lower wavelength edge of the first spectral bin, in nm",
@@ -252,6 +260,10 @@ static const key_spec schema[] = {
      .meaning = "upper wavelength edge of the last spectral bin, in nm",
      .bounds = LO_INC | HI_INC, .lo = 100, .hi = 100000, AT(output.spectral.max),
      .fixed = "every frame of a sequence has the same channels"},
+    {.key = "output.spectral.part", .type = T_ENUM, .def = "first", .words = spectral_part_words,
+     .meaning = "where the spectral channels go: the first part beside RGBA and the AOVs (what "
+                "single-part readers see), or a separate part named `spectral`",
+     AT(output.spectral.part)},
 };
 
 #define NKEYS (sizeof schema / sizeof schema[0])
@@ -448,6 +460,56 @@ static int failat(const ctx *c, int origin, int line, const char *fmt, ...)
     return -1;
 }
 
+/* Levenshtein distance of a and b (Levenshtein 1966), capped: returns cap + 1 for anything
+ * farther, and for names over 63 bytes (no key is that long). */
+static int edit_distance(const char *a, const char *b, int cap)
+{
+    const size_t la = strlen(a), lb = strlen(b);
+    if (la > 63 || lb > 63)
+        return cap + 1;
+    int prev[64], cur[64];
+    for (size_t j = 0; j <= lb; j++)
+        prev[j] = (int)j;
+    for (size_t i = 1; i <= la; i++) {
+        cur[0] = (int)i;
+        for (size_t j = 1; j <= lb; j++) {
+            const int sub = prev[j - 1] + (a[i - 1] != b[j - 1]);
+            const int del = prev[j] + 1, ins = cur[j - 1] + 1;
+            cur[j] = sub < del ? (sub < ins ? sub : ins) : (del < ins ? del : ins);
+        }
+        memcpy(prev, cur, sizeof(int) * (lb + 1));
+    }
+    return prev[lb] > cap ? cap + 1 : prev[lb];
+}
+
+/* The known name under path nearest to key (a key, a section or a sub-mapping), as "path.name",
+ * when it is a likely typo: at most 2 edits, and fewer than the key's length. "" if none. */
+static const char *suggest(const char *path, const char *key, char *buf, size_t n)
+{
+    const size_t pl = strlen(path);
+    const int cap = 2;
+    int best = cap + 1;
+    buf[0] = '\0';
+    for (size_t i = 0; i < NKEYS; i++) {
+        const char *k = schema[i].key;
+        if (pl && (strncmp(k, path, pl) || k[pl] != '.'))
+            continue;
+        const char *rest = pl ? k + pl + 1 : k;
+        char name[64];
+        const size_t len = strcspn(rest, ".");
+        if (len >= sizeof name)
+            continue;
+        memcpy(name, rest, len);
+        name[len] = '\0';
+        const int d = edit_distance(key, name, cap);
+        if (d < best && d < (int)strlen(key)) {
+            best = d;
+            snprintf(buf, n, "%s%s%s", path, pl ? "." : "", name);
+        }
+    }
+    return buf;
+}
+
 /* umb_ykey_check_fn: refuses a key the schema does not know, in a mapping where the schema
  * expects keys (elsewhere, under a leaf key, the converters say what is wrong). Also used by
  * collect() for keys grafted by --set, so both give the same message. */
@@ -457,13 +519,15 @@ static int schema_key_check(void *unused, const char *path, const char *key, cha
     (void)unused;
     if (!schema_container(path) || schema_kind(path, key))
         return 0;
-    char list[512];
+    char list[512], near[128], mean[160] = "";
+    if (suggest(path, key, near, sizeof near)[0])
+        snprintf(mean, sizeof mean, "; did you mean '%s'?", near);
     if (!*path)
-        snprintf(err, errlen, "unknown key '%s' (known sections: %s)", key,
-                 list_sections(list, sizeof list));
+        snprintf(err, errlen, "unknown key '%s' (known sections: %s)%s", key,
+                 list_sections(list, sizeof list), mean);
     else
-        snprintf(err, errlen, "unknown key '%s.%s' (known keys in %s: %s)", path, key, path,
-                 list_keys(path, list, sizeof list));
+        snprintf(err, errlen, "unknown key '%s.%s' (known keys in %s: %s)%s", path, key, path,
+                 list_keys(path, list, sizeof list), mean);
     return -1;
 }
 

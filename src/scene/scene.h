@@ -25,6 +25,10 @@ typedef enum {
     UMB_COMPRESSION_RLE, UMB_COMPRESSION_NONE
 } umb_compression;
 
+/* Where the spectral channels go: the first part beside RGBA and the AOVs (what single-part
+ * readers see), or a part of their own named "spectral". */
+typedef enum { UMB_SPECTRAL_FIRST, UMB_SPECTRAL_SEPARATE } umb_spectral_part;
+
 /* A new field must also be classified in umb_render_same_geodesics (render/trace_cache.c):
  * whether sequences may shade a frame that changes it from another frame's traced rays. */
 typedef struct {
@@ -85,9 +89,11 @@ typedef struct {
         int exposure_auto;
         double exposure;           /* stops; meaningful when !exposure_auto */
         umb_compression compression;
+        int half;                  /* 1: R,G,B,A stored as half float (the AOVs stay float) */
         struct {
-            int bins;              /* 0: no spectral part, no spectral work */
+            int bins;              /* 0: no spectral channels, no spectral work */
             double min, max;       /* nm, edges of the binned range */
+            umb_spectral_part part;
         } spectral;
     } output;
     struct umb_scene_anim *anim;   /* owned: the keyframed keys (NULL: nothing is animated) */
