@@ -102,7 +102,10 @@ add_custom_target(bench-preview
   DEPENDS umbra-preview USES_TERMINAL)
 
 include(GNUInstallDirs)
-install(TARGETS umbra-render umbra-plate RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS umbra-render umbra-plate umbra-validate RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# The example scenes (their output.path is relative: out/NAME.exr under the working directory).
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/config/scenes/ DESTINATION ${CMAKE_INSTALL_DATADIR}/umbra/scenes
+        FILES_MATCHING PATTERN "*.yaml")
 
 enable_testing()
 

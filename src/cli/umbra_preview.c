@@ -38,6 +38,7 @@
 #include "render/turbulence.h"
 #include "scene/scene.h"
 #include "tonemap/grade.h"
+#include "umbra_version.h"
 
 #define PROG "umbra-preview"
 
@@ -61,6 +62,7 @@ static void usage(FILE *out)
     fprintf(out,
             "usage: " PROG " SCENE.yaml [--set key=value ...] [-o PAGE.html] [--no-open] [--quiet]\n"
             "       " PROG " SCENE.yaml [--set key=value ...] --snapshot OUT.exr\n"
+            "       " PROG " --version\n"
             "Writes the live WebGL2 preview of a scene (a self-contained HTML page) and opens it\n"
             "in the system browser; --snapshot renders it once in headless chromium and writes\n"
             "the shader's result as an EXR (R,G,B, physics.hit, physics.order, physics.rhit,\n"
@@ -778,6 +780,9 @@ int main(int argc, char **argv)
         const char *a = argv[i];
         if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
             usage(stdout);
+            return 0;
+        } else if (!strcmp(a, "--version")) {
+            printf(PROG " %s\n", UMBRA_VERSION);
             return 0;
         } else if (!strcmp(a, "--set") || !strcmp(a, "-o") || !strcmp(a, "--snapshot")) {
             if (i + 1 >= argc) {
