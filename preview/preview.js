@@ -138,6 +138,7 @@
     // ---- WebGL ----
     const canvas = document.getElementById('canvas');
     let gl = null, prog = null, vao = null, texXyz = null, texLut = null, texTurb = null, loc = {};
+    let texStars = [];
     const VS = '#version 300 es\nvoid main() { vec2 p = vec2(gl_VertexID == 1 ? 3.0 : -1.0, ' +
                'gl_VertexID == 2 ? 3.0 : -1.0); gl_Position = vec4(p, 0.0, 1.0); }\n';
 
@@ -204,6 +205,32 @@
                           new Float32Array(b64bytes(T.tex).buffer));
         else
             gl.texImage2D(gl.TEXTURE_2D, 0, gl.RG32F, 2, 2, 0, gl.RG, gl.FLOAT, new Float32Array(8));
+        // the starfield's table (units 3..6; 1x1 stand-ins without it)
+        const St = U.stars;
+        const tex2d = (unit, fmt, fm, comps, w, data) => {
+            const t = gl.createTexture();
+            gl.activeTexture(gl.TEXTURE0 + unit);
+            gl.bindTexture(gl.TEXTURE_2D, t);
+            gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, gl.NEAREST);
+            gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, gl.NEAREST);
+            const h = Math.max(1, data.length / (comps * w));
+            gl.texImage2D(gl.TEXTURE_2D, 0, fmt, w, h, 0, fm, gl.FLOAT, data);
+            return t;
+        };
+        if (St) {
+            const rows = new Float32Array(2 * St.rows);
+            for (let j = 0; j < St.rows; j++) { rows[2 * j] = St.row_start[j]; rows[2 * j + 1] = St.row_n[j]; }
+            texStars = [
+                tex2d(3, gl.RGBA32F, gl.RGBA, 4, St.tex_w, new Float32Array(b64bytes(St.pos).buffer)),
+                tex2d(4, gl.RG32F, gl.RG, 2, St.tex_w, new Float32Array(b64bytes(St.aux).buffer)),
+                tex2d(5, gl.R32F, gl.RED, 1, St.tex_w, new Float32Array(b64bytes(St.start).buffer)),
+                tex2d(6, gl.RG32F, gl.RG, 2, St.rows, rows)];
+        } else {
+            texStars = [tex2d(3, gl.RGBA32F, gl.RGBA, 4, 1, new Float32Array(4)),
+                        tex2d(4, gl.RG32F, gl.RG, 2, 1, new Float32Array(2)),
+                        tex2d(5, gl.R32F, gl.RED, 1, 1, new Float32Array(1)),
+                        tex2d(6, gl.RG32F, gl.RG, 2, 1, new Float32Array(2))];
+        }
     }
 
     function setUniforms(W, H, snapshot) {
@@ -254,6 +281,27 @@
             f1('uTRin', T.r_in); f1('uTRout', T.r_out); f1('uTSpin', T.spin);
             if (loc['uTLnj[0]']) gl.uniform1fv(loc['uTLnj[0]'], T.lnj);
             if (loc['uTLamw[0]']) gl.uniform1fv(loc['uTLamw[0]'], T.lamw);
+        }
+        const St = U.stars;
+        i1('uStars', St ? 1 : 0);
+        i1('uStarPos', 3); i1('uStarAux', 4); i1('uStarStart', 5); i1('uStarRows', 6);
+        if (St) {
+            i1('uStarTexW', St.tex_w); i1('uStarRowsN', St.rows); i1('uStarLevels', St.levels);
+            f1('uStarCell', St.cell_deg * Math.PI / 180);
+            const turn = -St.drift * S.time;
+            if (loc.uSkyRot) gl.uniform2f(loc.uSkyRot, Math.cos(turn), Math.sin(turn));
+            f1('uSkyLnExp', St.exposure * Math.LN2);
+            f1('uStarR2', St.star_radius * St.star_radius);
+            f1('uFoot', c.distant ? 0 : 2 * c.halfW / W);
+            const lev = new Float32Array(64), gln = new Float32Array(64);
+            for (let k = 0; k < St.levels; k++) { lev[4 * k] = St.density[k]; lev[4 * k + 1] = St.mean_flux[k]; }
+            for (let i = 0; i < 16; i++) { gln[4 * i] = St.gl_lnt[i]; gln[4 * i + 1] = St.gl_lnw[i]; }
+            if (loc['uSkyLev[0]']) gl.uniform4fv(loc['uSkyLev[0]'], lev);
+            if (loc['uSkyGl[0]']) gl.uniform4fv(loc['uSkyGl[0]'], gln);
+        }
+        for (let k = 0; k < texStars.length; k++) {
+            gl.activeTexture(gl.TEXTURE3 + k);
+            gl.bindTexture(gl.TEXTURE_2D, texStars[k]);
         }
         gl.activeTexture(gl.TEXTURE0);
         gl.bindTexture(gl.TEXTURE_2D, texXyz);

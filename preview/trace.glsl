@@ -53,6 +53,20 @@ uniform float uTime;          // scene time, s (1 M of coordinate time per secon
 uniform float uTLnRin, uTRowsPerLn, uTColsPerRad, uTInvCycle, uTAdvect, uTTheta0, uTPower;
 uniform float uTLamMax, uTDust, uTRin, uTRout, uTSpin;
 uniform float uTLnj[65], uTLamw[65];
+// the starfield (sky.c's catalogue, bucketed by umbra-preview into latitude rows of cells)
+uniform int uStars;
+uniform sampler2D uStarPos;   // x, y, z (catalogue frame), ln T
+uniform sampler2D uStarAux;   // ln solid angle, level
+uniform sampler2D uStarStart; // cell c's stars: start[c] .. start[c + 1] - 1
+uniform sampler2D uStarRows;  // row j: its first cell, its cells
+uniform int uStarTexW, uStarRowsN, uStarLevels;
+uniform float uStarCell;      // rad, the rows' height
+uniform vec2 uSkyRot;         // cos, sin of -drift * time: hole frame -> catalogue frame
+uniform float uSkyLnExp;      // sky.exposure * ln 2
+uniform float uStarR2;        // star_radius^2
+uniform float uFoot;          // the unlensed footprint of a pixel, rad (0: distant camera)
+uniform vec4 uSkyLev[16];     // level k: density sr^-1, mean flux
+uniform vec4 uSkyGl[16];      // the mean colour's nodes: ln T, ln(weight / Y)
 
 layout(location = 0) out vec4 oBeauty;   // R, G, B (ACEScg), physics.hit
 layout(location = 1) out vec4 oData;     // physics.order, physics.rhit, physics.redshift, steps
@@ -61,6 +75,8 @@ layout(location = 2) out vec4 oLook;     // the display colour (snapshot: the lo
 const float PI = 3.14159265358979;
 const int HIT_SKY = 0, HIT_DISK = 1, HIT_HORIZON = 2, HIT_UNRESOLVED = 3;
 const int MAX_STEPS = 3000;
+
+vec3 gEsc; // the asymptotic direction of an escaped ray (hole frame, unit)
 
 struct Hit {
     int hit;
@@ -182,6 +198,9 @@ Hit traceSchwarzschild(vec3 ex, vec3 ey, float u0, float w0, float b)
         }
         if (y1.x <= 0.0) {
             res.hit = HIT_SKY;
+            // u = 0 inside the step: u is linear there to O(u^2 h^2) (u'' = 3u^2 - u)
+            float pe = phi + h * y.x / max(y.x - y1.x, 1e-30);
+            gEsc = cos(pe) * ex + sin(pe) * ey;
             return res;
         }
         y = y1;
@@ -234,7 +253,7 @@ KS kerrRhs(KC K, KS y)
     d.dn = -(v2 + f * y.n.z) * y.n + vec3(0.0, 0.0, f);
     // dPhi/dsigma = -a u (2E - a L u) / ((1 - u r+)(1 - u r-)); dt/dsigma (kerr.c, Carter 1968)
     float dd = (1.0 - y.u * uRplus) * (1.0 - y.u * uRminus);
-    d.phi = uTurb == 1 ? -K.a * y.u * (2.0 * K.e - K.a * K.l * y.u) / dd : 0.0;
+    d.phi = uTurb == 1 || uStars == 1 ? -K.a * y.u * (2.0 * K.e - K.a * K.l * y.u) / dd : 0.0;
     d.t = K.timed ? (1.0 + K.a2 * y.u * y.u) * (K.e + K.c * y.u * y.u) / (y.u * y.u * dd) +
                         K.a * (K.l - K.a * K.e * (1.0 - y.n.z * y.n.z))
                   : 0.0;
@@ -261,6 +280,15 @@ KS kerrRk4(KC K, KS y, float h)
     o.phi = y.phi + h / 6.0 * (k1.phi + 2.0 * k2.phi + 2.0 * k3.phi + k4.phi);
     o.t = y.t + h / 6.0 * (k1.t + 2.0 * k2.t + 2.0 * k3.t + k4.t);
     return o;
+}
+
+// the direction R_z(Phi) n where u reaches 0 inside the step y -> y1 (linear in the step)
+void kerrEscape(KS y, KS y1)
+{
+    float f = y.u / max(y.u - y1.u, 1e-30);
+    vec3 n = normalize(mix(y.n, y1.n, f));
+    float p = mix(y.phi, y1.phi, f), c = cos(p), s = sin(p);
+    gEsc = vec3(c * n.x - s * n.y, s * n.x + c * n.y, n.z);
 }
 
 Hit traceKerr(KC K, KS y)
@@ -311,6 +339,7 @@ Hit traceKerr(KC K, KS y)
             }
             if (ys.u <= 0.0) {
                 res.hit = HIT_SKY;
+                kerrEscape(y, ys);
                 return res;
             }
             y = ys;
@@ -335,6 +364,7 @@ Hit traceKerr(KC K, KS y)
         }
         if (y1.u <= 0.0) {
             res.hit = HIT_SKY;
+            kerrEscape(y, y1);
             return res;
         }
         y = y1;
@@ -420,6 +450,120 @@ vec3 blackbodyXyz(float T)
     return exp(min(v + uLnScale, vec3(80.0)));
 }
 
+// ---- the starfield (umb_sky_rgb_beam, sky.c) ----
+// ln X, ln Y, ln Z of the unscaled blackbody at e^lnT (the table of blackbodyXyz)
+vec3 lnXyz(float lnT)
+{
+    float x = max((lnT - uLnT0) / uDlnT, 0.0);
+    int i = min(int(floor(x)), uNodes - 2);
+    float t = x - float(i);
+    vec3 f0 = texelFetch(uXyz, ivec2(i, 0), 0).xyz, f1 = texelFetch(uXyz, ivec2(i + 1, 0), 0).xyz;
+    vec3 d0 = texelFetch(uXyz, ivec2(i, 1), 0).xyz * uDlnT;
+    vec3 d1 = texelFetch(uXyz, ivec2(i + 1, 1), 0).xyz * uDlnT;
+    float t2 = t * t, t3 = t2 * t;
+    return t <= 1.0 ? (2.0 * t3 - 3.0 * t2 + 1.0) * f0 + (t3 - 2.0 * t2 + t) * d0 +
+                          (-2.0 * t3 + 3.0 * t2) * f1 + (t3 - t2) * d1
+                    : f1 + (t - 1.0) * d1;
+}
+
+float texAt(sampler2D s, int i) { return texelFetch(s, ivec2(i % uStarTexW, i / uStarTexW), 0).r; }
+
+// Blend weight of a level's mean for n expected stars in the kernel (sky.c lod_weight).
+float lodWeight(float n)
+{
+    if (!(n > 4.0))
+        return 0.0;
+    if (n >= 32.0)
+        return 1.0;
+    float x = log(n * 0.25) / log(8.0);
+    return x * x * (3.0 - 2.0 * x);
+}
+
+// XYZ of the sky along the unit d (hole frame) over the beam u u^T + v v^T (rad; sky.h), with
+// light from infinity blueshifted by nu: each star a Gaussian of covariance star_radius^2 I +
+// the beam in the equal-area projection around d, truncated at 4 sigma and normalised on the
+// sphere; levels with >= 4 stars in the kernel blended into their mean as the renderer does.
+vec3 starfieldXyz(vec3 d, vec3 u, vec3 v, float nu)
+{
+    vec3 q = vec3(uSkyRot.x * d.x - uSkyRot.y * d.y, uSkyRot.y * d.x + uSkyRot.x * d.y, d.z);
+    u = vec3(uSkyRot.x * u.x - uSkyRot.y * u.y, uSkyRot.y * u.x + uSkyRot.x * u.y, u.z);
+    v = vec3(uSkyRot.x * v.x - uSkyRot.y * v.y, uSkyRot.y * v.x + uSkyRot.x * v.y, v.z);
+    // tangent basis as sky.c's tangent_basis
+    vec3 ax = abs(q.x) < 0.6 ? vec3(1, 0, 0) : (abs(q.y) < 0.6 ? vec3(0, 1, 0) : vec3(0, 0, 1));
+    vec3 e1 = normalize(cross(ax, q)), e2 = cross(q, e1);
+    float u1 = dot(u, e1), u2 = dot(u, e2), v1 = dot(v, e1), v2 = dot(v, e2);
+    float s11 = uStarR2 + u1 * u1 + v1 * v1, s22 = uStarR2 + u2 * u2 + v2 * v2;
+    float s12 = u1 * u2 + v1 * v2;
+    float dA = u1 * v2 - u2 * v1;
+    // det = r^4 + r^2 tr(A A^T) + det(A)^2: no cancellation for a thin beam
+    float det = uStarR2 * uStarR2 + uStarR2 * (s11 + s22 - 2.0 * uStarR2) + dA * dA;
+    float l1 = 0.5 * (s11 + s22) + length(vec2(0.5 * (s11 - s22), s12));
+    l1 = min(l1, PI * PI);
+    det = max(det, 1e-30);
+    float m = min(4.0, 2.0 / sqrt(l1)), m2 = m * m;
+    float chordMax = min(m * sqrt(l1), 2.0);
+    float lnNorm = -log(2.0 * PI * sqrt(det) * (1.0 - exp(-0.5 * m2)));
+    float area = PI * m2 * sqrt(det);
+    float i11 = s22 / det, i12 = -s12 / det, i22 = s11 / det;
+    float lnNu = log(nu), lnS = uLnScale + uSkyLnExp;
+    float keep[16];
+    float meanW = 0.0;
+    for (int k = 0; k < 16; k++) {
+        if (k >= uStarLevels)
+            break;
+        float w = lodWeight(uSkyLev[k].x * area);
+        keep[k] = w < 1.0 ? log(1.0 - w) : -1e30;
+        meanW += w * uSkyLev[k].x * uSkyLev[k].y;
+    }
+    vec3 xyz = vec3(0.0);
+    // the cells: rows within the cap's angle of q, and in each row the longitudes within it
+    float alpha = min(2.0 * asin(0.5 * chordMax), 6.0 * uStarCell) + 1e-4;
+    float lat = asin(clamp(q.z, -1.0, 1.0)), lon = atan(q.y, q.x);
+    if (lon < 0.0)
+        lon += 2.0 * PI;
+    int j0 = clamp(int(floor((0.5 * PI - lat - alpha) / uStarCell)), 0, uStarRowsN - 1);
+    int j1 = clamp(int(floor((0.5 * PI - lat + alpha) / uStarCell)), 0, uStarRowsN - 1);
+    bool allLon = abs(lat) + alpha >= 0.5 * PI - 1e-3;
+    float dphi = allLon ? PI : asin(min(1.0, sin(alpha) / cos(abs(lat) + alpha)));
+    for (int j = j0; j <= j1; j++) {
+        vec4 row = texelFetch(uStarRows, ivec2(j, 0), 0);
+        int first = int(row.x), n = int(row.y);
+        int c0 = 0, c1 = n - 1;
+        if (!allLon && dphi * float(n) / PI + 2.0 < float(n)) {
+            c0 = int(floor((lon - dphi) * float(n) / (2.0 * PI)));
+            c1 = int(floor((lon + dphi) * float(n) / (2.0 * PI)));
+        }
+        for (int c = c0; c <= c1; c++) {
+            int cell = first + (c % n + n) % n;
+            int a = int(texAt(uStarStart, cell)), b = int(texAt(uStarStart, cell + 1));
+            for (int i = a; i < b; i++) {
+                ivec2 at = ivec2(i % uStarTexW, i / uStarTexW);
+                vec4 p = texelFetch(uStarPos, at, 0);
+                vec3 dv = p.xyz - q;
+                float c2 = dot(dv, dv);
+                if (c2 > chordMax * chordMax)
+                    continue;
+                float den = 1.0 - 0.25 * c2;
+                if (!(den > 0.0))
+                    continue;
+                float t1 = dot(dv, e1), t2 = dot(dv, e2);
+                float Q = (i11 * t1 * t1 + 2.0 * i12 * t1 * t2 + i22 * t2 * t2) / den;
+                if (Q > m2)
+                    continue;
+                vec2 x = texelFetch(uStarAux, at, 0).xy;
+                float lnw = x.x + lnNorm - 0.5 * Q + lnS + keep[int(x.y)];
+                xyz += exp(min(lnXyz(lnNu + p.w) + lnw, vec3(80.0)));
+            }
+        }
+    }
+    if (meanW > 0.0) {
+        float lw = lnS + log(meanW);
+        for (int i = 0; i < 16; i++)
+            xyz += exp(min(lnXyz(lnNu + uSkyGl[i].x) + lw + uSkyGl[i].y, vec3(80.0)));
+    }
+    return xyz;
+}
+
 // ---- the look: ACEScg -> ACEScct (S-2016-001) -> baked output transform ----
 vec3 look(vec3 rgb)
 {
@@ -450,7 +594,8 @@ void main()
     float sx = (2.0 * px.x / uRes.x - 1.0) * uHalfW;
     float sy = (1.0 - 2.0 * px.y / uRes.y) * uHalfH;
     Hit h;
-    float g = 0.0;
+    float g = 0.0, nuSky = 1.0; // nu_obs of light from infinity (sky.h)
+    gEsc = vec3(0.0);
     if (uSpin == 0.0) {
         vec3 ex = uEr, t;
         float u0, w0, b, eobs;
@@ -474,8 +619,10 @@ void main()
             inward = cosOut < 0.0;
         }
         float tn = length(t);
+        nuSky = eobs;
         if (!(tn > 1e-30)) {
             h = Hit(inward ? HIT_HORIZON : HIT_SKY, 0, 0.0, false, 0, 0.0, 0.0);
+            gEsc = uEr;
         } else {
             vec3 ey = t / tn;
             h = traceSchwarzschild(ex, ey, u0, w0, b);
@@ -521,6 +668,7 @@ void main()
         K.c = a * (a * K.e - K.l);
         K.k = K.q + (K.l - a * K.e) * (K.l - a * K.e);
         h = traceKerr(K, y);
+        nuSky = 1.0 / K.e; // the ZAMO's (1 for the distant camera)
         if (h.hit == HIT_DISK)
             g = diskRedshift(h.r, K.e, K.l, K.k, 1.0, !h.outgoing);
     }
@@ -532,6 +680,36 @@ void main()
         if (uTurb == 1 && T > 0.0)
             T *= turbulenceFactor(h.r, h.azimuth, uTime + (uDistant == 1 ? 0.0 : h.temit));
         rgb = uXyzToAp1 * blackbodyXyz(g * T);
+    }
+    // The sky over the ray's beam: the image-to-sky Jacobian from the neighbouring pixels
+    // (derivatives of the escape direction, in uniform control flow), times sqrt(1 / pi) (one
+    // sample per pixel, footprint.c); an axis whose neighbour did not escape is the unlensed
+    // footprint across the other (the other's length for the distant camera), and with
+    // neither, the unlensed footprint (render.c's fallback; it traces extra rays instead).
+    bool esc = uStars == 1 && h.hit == HIT_SKY;
+    vec3 dEsc = esc ? gEsc : vec3(0.0);
+    float fEsc = esc ? 1.0 : 0.0;
+    vec3 jx = dFdx(dEsc), jy = dFdy(dEsc);
+    float okx = dFdx(fEsc), oky = dFdy(fEsc);
+    if (esc) {
+        vec3 d = normalize(dEsc);
+        // a difference is usable if both its pixels escaped (the flag's difference is 0 and
+        // the difference is not 0: GLSL's derivatives may be the quad's other row) and it is no
+        // jump across a fold of the lens map (an angle below JUMP)
+        const float JUMP = 0.3;
+        float lx = length(jx), ly = length(jy);
+        bool gx = okx == 0.0 && lx > 0.0 && lx < JUMP, gy = oky == 0.0 && ly > 0.0 && ly < JUMP;
+        if (!gx && gy)
+            jx = normalize(cross(d, jy)) * (uFoot > 0.0 ? uFoot : ly);
+        else if (!gy && gx)
+            jy = normalize(cross(d, jx)) * (uFoot > 0.0 ? uFoot : lx);
+        else if (!gx && !gy) {
+            vec3 ax = abs(d.x) < 0.6 ? vec3(1, 0, 0) : vec3(0, 1, 0);
+            jx = normalize(cross(ax, d)) * uFoot;
+            jy = cross(d, jx);
+        }
+        const float rpi = 0.5641895835; // sqrt(1 / pi)
+        rgb += uXyzToAp1 * starfieldXyz(d, jx * rpi, jy * rpi, nuSky);
     }
     vec3 disp = look(rgb * uLookScale);
     if (uSnapshot == 1) {

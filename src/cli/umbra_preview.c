@@ -30,11 +30,13 @@
 #include "io/exr.h"
 #include "io/outfile.h"
 #include "physics/colour.h"
+#include "physics/constants.h"
 #include "physics/disk.h"
 #include "physics/isco.h"
 #include "physics/kerr.h"
 #include "physics/spacetime.h"
 #include "render/render.h"
+#include "render/sky.h"
 #include "render/turbulence.h"
 #include "scene/scene.h"
 #include "tonemap/grade.h"
@@ -55,6 +57,13 @@
 /* The tracers' angular step, rad (trace.glsl): measured against the renderer in
  * docs/preview.md. */
 #define TRACE_STEP 0.02
+/* The starfield's table (docs/preview.md): latitude rows of STAR_CELL_DEG, each cut into
+ * round(360 / STAR_CELL_DEG cos(latitude)) cells (near-square); at most STAR_MAX stars, the
+ * brightest (24 bytes each: ~2.1 MB of base64 at the cap). */
+#define STAR_CELL_DEG 2.0
+#define STAR_ROWS 90
+#define STAR_MAX 65536
+#define STAR_TEX_W 1024
 
 static void usage(FILE *out)
 {
@@ -303,6 +312,128 @@ static int write_turbulence(buf *b, const umb_scene *sc, char *err, size_t errle
     return 0;
 }
 
+static int by_flux_desc(const void *a, const void *b)
+{
+    const double fa = ((const umb_sky_star *)a)->flux, fb = ((const umb_sky_star *)b)->flux;
+    return fa < fb ? 1 : (fa > fb ? -1 : 0);
+}
+
+/* The cell of a unit direction (catalogue frame): its row and column, rows from +z. */
+static int star_cell(const double d[3], const int *row_start, const int *row_n)
+{
+    const double lat = atan2(d[2], hypot(d[0], d[1]));
+    int j = (int)floor((0.5 * UMB_PI - lat) / (STAR_CELL_DEG * UMB_PI / 180.0));
+    j = j < 0 ? 0 : (j >= STAR_ROWS ? STAR_ROWS - 1 : j);
+    double lon = atan2(d[1], d[0]);
+    if (lon < 0.0)
+        lon += 2.0 * UMB_PI;
+    int c = (int)floor(lon / (2.0 * UMB_PI) * row_n[j]);
+    c = c < 0 ? 0 : (c >= row_n[j] ? row_n[j] - 1 : c);
+    return row_start[j] + c;
+}
+
+/* "stars": the renderer's own catalogue (umb_sky_init with render.c's parameters, every star
+ * listed by umb_sky_stars_near over the whole sky at time 0: the frame the drift turns),
+ * bucketed by cell, with each level's density and mean flux and the Gauss-Legendre nodes of
+ * its mean colour (the renderer's blend of dense levels into their mean); null without a
+ * starfield. */
+static int write_stars(buf *b, const umb_scene *sc, char *err, size_t errlen)
+{
+    if (sc->sky.model != UMB_SKYMODEL_STARFIELD) {
+        buf_str(b, "\"stars\": null,\n");
+        return 0;
+    }
+    umb_sky_params sp;
+    umb_sky_params_defaults(&sp);
+    sp.model = UMB_SKY_STARFIELD;
+    sp.seed = (unsigned)sc->sky.seed;
+    sp.density = sc->sky.density;
+    sp.drift = sc->sky.drift;
+    sp.exposure = sc->sky.exposure;
+    umb_sky sky;
+    if (umb_sky_init(&sky, &sp, err, errlen) != 0)
+        return -1;
+    const double all[3] = {0.0, 0.0, 1.0};
+    const int total = umb_sky_stars_near(&sky, all, UMB_PI, 0.0, NULL, 0);
+    umb_sky_star *st = malloc((size_t)(total > 0 ? total : 1) * sizeof *st);
+    int row_start[STAR_ROWS + 1], row_n[STAR_ROWS];
+    for (int j = 0, acc = 0; j <= STAR_ROWS; j++) {
+        row_start[j] = acc;
+        if (j == STAR_ROWS)
+            break;
+        const double lat = (90.0 - STAR_CELL_DEG * (j + 0.5)) * UMB_PI / 180.0;
+        const long n = lround(360.0 / STAR_CELL_DEG * cos(lat));
+        row_n[j] = n < 1 ? 1 : (int)n;
+        acc += row_n[j];
+    }
+    const int cells = row_start[STAR_ROWS];
+    const int kept = total < STAR_MAX ? total : STAR_MAX;
+    const int srows = (kept + STAR_TEX_W - 1) / STAR_TEX_W, crows = (cells + STAR_TEX_W) / STAR_TEX_W;
+    float *pos = calloc((size_t)(srows ? srows : 1) * STAR_TEX_W * 4, sizeof *pos);
+    float *aux = calloc((size_t)(srows ? srows : 1) * STAR_TEX_W * 2, sizeof *aux);
+    float *start = calloc((size_t)crows * STAR_TEX_W, sizeof *start);
+    int *cell = malloc((size_t)(kept ? kept : 1) * sizeof *cell);
+    int *fill = calloc((size_t)cells + 1, sizeof *fill);
+    if (!st || !pos || !aux || !start || !cell || !fill) {
+        free(st), free(pos), free(aux), free(start), free(cell), free(fill);
+        umb_sky_free(&sky);
+        snprintf(err, errlen, "out of memory for the starfield's table (%d stars)", total);
+        return -1;
+    }
+    umb_sky_stars_near(&sky, all, UMB_PI, 0.0, st, total);
+    /* the brightest first (a stable order: the catalogue's own for equal fluxes) */
+    qsort(st, (size_t)total, sizeof *st, by_flux_desc);
+    /* counting sort by cell: start[c] .. start[c + 1] - 1 are cell c's stars */
+    for (int i = 0; i < kept; i++)
+        fill[(cell[i] = star_cell(st[i].dir, row_start, row_n)) + 1]++;
+    for (int c = 0; c < cells; c++)
+        fill[c + 1] += fill[c];
+    for (int c = 0; c <= cells; c++)
+        start[c] = (float)fill[c];
+    for (int i = 0; i < kept; i++) {
+        const int k = fill[cell[i]]++;
+        for (int c = 0; c < 3; c++)
+            pos[4 * k + c] = (float)st[i].dir[c];
+        pos[4 * k + 3] = (float)log(st[i].temperature);
+        aux[2 * k] = (float)log(st[i].solid_angle);
+        aux[2 * k + 1] = (float)st[i].level;
+    }
+    const double faint = kept ? st[kept - 1].magnitude : 0.0;
+    buf_printf(b,
+               "\"stars\": {\"total\": %d, \"kept\": %d, \"faintest_mag\": %.17g, \"rows\": %d, "
+               "\"cell_deg\": %.17g, \"cells\": %d, \"tex_w\": %d, \"drift\": %.17g, "
+               "\"exposure\": %.17g, \"star_radius\": %.17g, \"levels\": %d,\n",
+               total, kept, faint, STAR_ROWS, STAR_CELL_DEG, cells, STAR_TEX_W, sp.drift,
+               sp.exposure, sky.sigma_min, sky.nlevels);
+    double dens[UMB_SKY_MAX_LEVELS], mflux[UMB_SKY_MAX_LEVELS], rs[STAR_ROWS], rn[STAR_ROWS];
+    for (int k = 0; k < sky.nlevels; k++)
+        dens[k] = sky.level[k].density, mflux[k] = sky.level[k].mean_flux;
+    for (int j = 0; j < STAR_ROWS; j++)
+        rs[j] = row_start[j], rn[j] = row_n[j];
+    buf_str(b, "  \"density\": ");
+    buf_doubles(b, dens, sky.nlevels);
+    buf_str(b, ", \"mean_flux\": ");
+    buf_doubles(b, mflux, sky.nlevels);
+    buf_str(b, ",\n  \"gl_lnt\": ");
+    buf_doubles(b, sky.gl_lnT, UMB_SKY_GL_NODES);
+    buf_str(b, ", \"gl_lnw\": ");
+    buf_doubles(b, sky.gl_lnw, UMB_SKY_GL_NODES);
+    buf_str(b, ",\n  \"row_start\": ");
+    buf_doubles(b, rs, STAR_ROWS);
+    buf_str(b, ", \"row_n\": ");
+    buf_doubles(b, rn, STAR_ROWS);
+    buf_str(b, ",\n  \"start\": \"");
+    buf_base64(b, (const unsigned char *)start, (size_t)crows * STAR_TEX_W * sizeof *start);
+    buf_str(b, "\",\n  \"pos\": \"");
+    buf_base64(b, (const unsigned char *)pos, (size_t)srows * STAR_TEX_W * 4 * sizeof *pos);
+    buf_str(b, "\",\n  \"aux\": \"");
+    buf_base64(b, (const unsigned char *)aux, (size_t)srows * STAR_TEX_W * 2 * sizeof *aux);
+    buf_str(b, "\"},\n");
+    free(st), free(pos), free(aux), free(start), free(cell), free(fill);
+    umb_sky_free(&sky);
+    return 0;
+}
+
 /* The data block: window.UMBRA = {...}. */
 static int write_data(buf *b, const umb_scene *sc, const char *name, int snapshot,
                       const char *lut_path, char *err, size_t errlen)
@@ -397,7 +528,7 @@ static int write_data(buf *b, const umb_scene *sc, const char *name, int snapsho
     if (read_cube(lut_path, b, &size, err, errlen) != 0)
         return -1;
     buf_printf(b, "\", \"size\": %d, \"lo\": %g, \"hi\": %g},\n", size, LUT_LO, LUT_HI);
-    if (write_turbulence(b, sc, err, errlen) != 0)
+    if (write_turbulence(b, sc, err, errlen) != 0 || write_stars(b, sc, err, errlen) != 0)
         return -1;
     char *yaml = umb_scene_to_yaml(sc);
     buf_str(b, "\"yaml\": ");

@@ -2,10 +2,13 @@
 # preview_test.sh - the live preview's checks (label preview; docs/preview.md), one mode per test:
 #   physics NAME SCENE [--set k=v ...]  umbra-render and umbra-preview --snapshot of one scene at
 #                                       96x54, one ray per pixel: preview_compare's requirements
+#   stars NAME SCENE [--set k=v ...]    the same with the starfield (sky.exposure 40): the disk
+#                                       checks, then preview_compare --stars (the sky's flux and
+#                                       the bright stars' places and fluxes)
 #   look                                the baked look vs umbra-tonemap's PNG (2 code values)
 #   watchdog                            watchdog.js against a fake clock (watchdog_test.html)
-#   page                                the interactive page (#selftest): no console error, the
-#                                       WebGL context lost and restored, "Export scene" gives a
+#   page                                the interactive page (#selftest, with the starfield): no
+#                                       console error, the WebGL context lost and restored, "Export scene" gives a
 #                                       scene umbra-render renders to the preview's picture
 #   nobrowser                           without chromium, --snapshot fails with one clear line
 # Headless chromium (SwiftShader's WebGL2) is required: without it these tests fail, they are
@@ -58,6 +61,16 @@ physics)
   both "$name" "$UMBRA_SOURCE_DIR/config/scenes/$scene" "$@"
   "$PREVIEW_COMPARE" "$T/$name.render.exr" "$T/$name.preview.exr" || die "$name differs"
   ;;
+stars)
+  name=$1 scene=$2
+  shift 2
+  need_browser
+  both "$name" "$UMBRA_SOURCE_DIR/config/scenes/$scene" --set sky.model=starfield \
+    --set sky.exposure=40 "$@"
+  "$PREVIEW_COMPARE" "$T/$name.render.exr" "$T/$name.preview.exr" || die "$name differs"
+  "$PREVIEW_COMPARE" --stars "$T/$name.render.exr" "$T/$name.preview.exr" ||
+    die "the stars of $name differ"
+  ;;
 look)
   need_browser
   # two scenes at their auto exposure: 8000 K seen from 75 degrees, and Gargantua's 20000 K
@@ -80,7 +93,8 @@ watchdog)
 page)
   need_browser
   "$UMBRA_PREVIEW" "$UMBRA_SOURCE_DIR/config/scenes/default.yaml" "${SMALL[@]}" \
-    -o "$T/page.html" --no-open > /dev/null || die "umbra-preview"
+    --set sky.model=starfield --set sky.exposure=40 -o "$T/page.html" --no-open > /dev/null ||
+    die "umbra-preview"
   out=$(dom "file://$T/page.html#selftest")
   errs=$(element umbra-errors <<< "$out")
   [ -z "${errs//[$'\n ']/}" ] || die "the page reported: $errs"
