@@ -19,9 +19,11 @@ preview_scene(kerr_retro_distant_edge retrograde.yaml --set camera.model=distant
               --set camera.screen=40 --set camera.inclination=88)
 # the turbulence, read at each hit's azimuth (frame dragging at a = 0.999) and emission time
 preview_scene(kerr_turbulence gargantua.yaml --set disk.turbulence=true --set animation.time=5)
-# the starfield: Schwarzschild, and Kerr (a = 0.999) with a wide field where the sky is weakly
-# lensed (so that bright stars fall where the lens map is linear over a pixel)
-add_test(NAME preview_stars_schw COMMAND bash ${_preview_sh} stars stars_schw default.yaml)
+# the starfield: Schwarzschild with the sky turned by its drift (0.024 rad/s, 20 s), and Kerr
+# (a = 0.999) with a wide field where the sky is weakly lensed (so that bright stars fall where
+# the lens map is linear over a pixel)
+add_test(NAME preview_stars_schw COMMAND bash ${_preview_sh} stars stars_schw default.yaml
+         --set sky.drift=0.024 --set animation.time=20)
 add_test(NAME preview_stars_kerr COMMAND bash ${_preview_sh} stars stars_kerr gargantua.yaml
          --set camera.fov=100)
 foreach(mode look watchdog page nobrowser)

@@ -25,8 +25,9 @@
  *   - the total within STAR_FLUX_TOL of the renderer's (every star's flux times its lensing
  *     magnification, summed: the kernels conserve flux);
  *   - every bright star (a local maximum of Y, at least STAR_BRIGHT of the brightest sky pixel,
- *     in either image) where the lens map is linear over its 3x3 block (the renderer's
- *     stmap area element within STAR_LINEAR over it) has a local maximum within one pixel in
+ *     in either image, with no other of a third its peak within 2 pixels) where the lens map
+ *     is linear over its 3x3 block (the renderer's stmap area element within STAR_LINEAR over
+ *     it) has a local maximum within one pixel in
  *     the other image whose 3x3 flux is within STAR_FLUX_RATIO (a factor) of its own. Peaks
  *     are not compared: a star's image is a Gaussian of 0.56 pixels, and the renderer's one
  *     sample sits 0.19 pixels from the centre (footprint.h), which moves a peak by tens of %.
@@ -109,7 +110,7 @@ static int compare_look(const char *prev, const char *disp)
 
 #define STAR_FLUX_TOL 0.05
 #define STAR_BRIGHT 0.05
-#define STAR_FLUX_RATIO 1.15
+#define STAR_FLUX_RATIO 1.25 /* a block holds 93-98% of a star, by where it falls in its pixel */
 #define STAR_LINEAR 1.2
 #define PI 3.14159265358979323846
 
@@ -192,6 +193,23 @@ static double block(const double *Y, const float *hit, int W, int H, int x, int 
     return s;
 }
 
+/* No other star (a local maximum of at least a third of this one) 2 pixels from (x, y): the
+ * blocks of a close pair overlap, and which of them is the maximum depends on the sample. */
+static int isolated(const double *Y, const float *hit, int W, int H, int x, int y)
+{
+    const double floor = Y[(size_t)y * W + x] / 3.0;
+    for (int dy = -2; dy <= 2; dy++)
+        for (int dx = -2; dx <= 2; dx++) {
+            const int xx = x + dx, yy = y + dy;
+            if ((abs(dx) < 2 && abs(dy) < 2) || xx < 0 || yy < 0 || xx >= W || yy >= H)
+                continue;
+            const size_t j = (size_t)yy * W + xx;
+            if (hit[j] == 0.0f && Y[j] >= floor && local_max(Y, hit, W, H, xx, yy))
+                return 0;
+        }
+    return 1;
+}
+
 /* The stars of image a (bright local maxima) matched in image b: a local maximum within one
  * pixel whose block flux is within STAR_FLUX_RATIO (a factor) of a's; returns the unmatched. */
 static long match_stars(const double *Ya, const double *Yb, const float *hit, const float *su,
@@ -203,7 +221,7 @@ static long match_stars(const double *Ya, const double *Yb, const float *hit, co
         for (int x = 0; x < W; x++) {
             const size_t i = (size_t)y * W + x;
             if (hit[i] != 0.0f || !(Ya[i] >= floor_a) || !local_max(Ya, hit, W, H, x, y) ||
-                !lens_linear(su, sv, hit, W, H, x, y))
+                !lens_linear(su, sv, hit, W, H, x, y) || !isolated(Ya, hit, W, H, x, y))
                 continue;
             (*count)++;
             const double fa = block(Ya, hit, W, H, x, y);

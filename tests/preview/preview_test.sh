@@ -8,8 +8,9 @@
 #   look                                the baked look vs umbra-tonemap's PNG (2 code values)
 #   watchdog                            watchdog.js against a fake clock (watchdog_test.html)
 #   page                                the interactive page (#selftest, with the starfield): no
-#                                       console error, the WebGL context lost and restored, "Export scene" gives a
-#                                       scene umbra-render renders to the preview's picture
+#                                       console error, the WebGL context lost and restored,
+#                                       "Export scene" gives a scene umbra-render renders to the
+#                                       preview's picture
 #   nobrowser                           without chromium, --snapshot fails with one clear line
 # Headless chromium (SwiftShader's WebGL2) is required: without it these tests fail, they are
 # not skipped (tools/install-deps.sh installs it).
