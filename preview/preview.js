@@ -293,11 +293,10 @@
             f1('uSkyLnExp', St.exposure * Math.LN2);
             f1('uStarR2', St.star_radius * St.star_radius);
             f1('uFoot', c.distant ? 0 : 2 * c.halfW / W);
-            const lev = new Float32Array(64), gln = new Float32Array(64);
-            for (let k = 0; k < St.levels; k++) { lev[4 * k] = St.density[k]; lev[4 * k + 1] = St.mean_flux[k]; }
-            for (let i = 0; i < 16; i++) { gln[4 * i] = St.gl_lnt[i]; gln[4 * i + 1] = St.gl_lnw[i]; }
-            if (loc['uSkyLev[0]']) gl.uniform4fv(loc['uSkyLev[0]'], lev);
-            if (loc['uSkyGl[0]']) gl.uniform4fv(loc['uSkyGl[0]'], gln);
+            const sky = new Float32Array(64);
+            for (let k = 0; k < St.levels; k++) { sky[4 * k] = St.density[k]; sky[4 * k + 1] = St.mean_flux[k]; }
+            for (let i = 0; i < 16; i++) { sky[4 * i + 2] = St.gl_lnt[i]; sky[4 * i + 3] = St.gl_lnw[i]; }
+            if (loc['uSky[0]']) gl.uniform4fv(loc['uSky[0]'], sky);
         }
         for (let k = 0; k < texStars.length; k++) {
             gl.activeTexture(gl.TEXTURE3 + k);

@@ -65,8 +65,8 @@ uniform vec2 uSkyRot;         // cos, sin of -drift * time: hole frame -> catalo
 uniform float uSkyLnExp;      // sky.exposure * ln 2
 uniform float uStarR2;        // star_radius^2
 uniform float uFoot;          // the unlensed footprint of a pixel, rad (0: distant camera)
-uniform vec4 uSkyLev[16];     // level k: density sr^-1, mean flux
-uniform vec4 uSkyGl[16];      // the mean colour's nodes: ln T, ln(weight / Y)
+uniform vec4 uSky[16];        // x, y: level k's density (sr^-1) and mean flux; z, w: node k
+                              // of the mean colour, ln T and ln(weight / Y) (one vec4 a slot)
 
 layout(location = 0) out vec4 oBeauty;   // R, G, B (ACEScg), physics.hit
 layout(location = 1) out vec4 oData;     // physics.order, physics.rhit, physics.redshift, steps
@@ -511,9 +511,9 @@ vec3 starfieldXyz(vec3 d, vec3 u, vec3 v, float nu)
     for (int k = 0; k < 16; k++) {
         if (k >= uStarLevels)
             break;
-        float w = lodWeight(uSkyLev[k].x * area);
+        float w = lodWeight(uSky[k].x * area);
         keep[k] = w < 1.0 ? log(1.0 - w) : -1e30;
-        meanW += w * uSkyLev[k].x * uSkyLev[k].y;
+        meanW += w * uSky[k].x * uSky[k].y;
     }
     vec3 xyz = vec3(0.0);
     // the cells: rows within the cap's angle of q, and in each row the longitudes within it
@@ -559,7 +559,7 @@ vec3 starfieldXyz(vec3 d, vec3 u, vec3 v, float nu)
     if (meanW > 0.0) {
         float lw = lnS + log(meanW);
         for (int i = 0; i < 16; i++)
-            xyz += exp(min(lnXyz(lnNu + uSkyGl[i].x) + lw + uSkyGl[i].y, vec3(80.0)));
+            xyz += exp(min(lnXyz(lnNu + uSky[i].z) + lw + uSky[i].w, vec3(80.0)));
     }
     return xyz;
 }

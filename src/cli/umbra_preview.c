@@ -64,6 +64,8 @@
 #define STAR_ROWS 90
 #define STAR_MAX 65536
 #define STAR_TEX_W 1024
+/* trace.glsl packs the levels and the mean colour's nodes into one vec4 uSky[16] */
+_Static_assert(UMB_SKY_GL_NODES == 16 && UMB_SKY_MAX_LEVELS <= 16, "trace.glsl's uSky[16]");
 
 static void usage(FILE *out)
 {
