@@ -297,6 +297,9 @@
             for (let k = 0; k < St.levels; k++) { sky[4 * k] = St.density[k]; sky[4 * k + 1] = St.mean_flux[k]; }
             for (let i = 0; i < 16; i++) { sky[4 * i + 2] = St.gl_lnt[i]; sky[4 * i + 3] = St.gl_lnw[i]; }
             if (loc['uSky[0]']) gl.uniform4fv(loc['uSky[0]'], sky);
+            const drop = new Float32Array(16);
+            for (let k = 0; k < St.levels; k++) drop[k] = St.dropped[k];
+            if (loc['uSkyDrop[0]']) gl.uniform4fv(loc['uSkyDrop[0]'], drop);
         }
         for (let k = 0; k < texStars.length; k++) {
             gl.activeTexture(gl.TEXTURE3 + k);

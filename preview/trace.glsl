@@ -67,6 +67,7 @@ uniform float uStarR2;        // star_radius^2
 uniform float uFoot;          // the unlensed footprint of a pixel, rad (0: distant camera)
 uniform vec4 uSky[16];        // x, y: level k's density (sr^-1) and mean flux; z, w: node k
                               // of the mean colour, ln T and ln(weight / Y) (one vec4 a slot)
+uniform vec4 uSkyDrop[4];     // level k's flux share not in the table (its faintest stars)
 
 layout(location = 0) out vec4 oBeauty;   // R, G, B (ACEScg), physics.hit
 layout(location = 1) out vec4 oData;     // physics.order, physics.rhit, physics.redshift, steps
@@ -513,7 +514,9 @@ vec3 starfieldXyz(vec3 d, vec3 u, vec3 v, float nu)
             break;
         float w = lodWeight(uSky[k].x * area);
         keep[k] = w < 1.0 ? log(1.0 - w) : -1e30;
-        meanW += w * uSky[k].x * uSky[k].y;
+        // the mean, and the stars the table dropped as their mean where they are drawn
+        float drop = uSkyDrop[k / 4][k % 4];
+        meanW += (w + (1.0 - w) * drop) * uSky[k].x * uSky[k].y;
     }
     vec3 xyz = vec3(0.0);
     // the cells: rows within the cap's angle of q, and in each row the longitudes within it

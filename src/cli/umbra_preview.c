@@ -407,15 +407,26 @@ static int write_stars(buf *b, const umb_scene *sc, char *err, size_t errlen)
                "\"exposure\": %.17g, \"star_radius\": %.17g, \"levels\": %d,\n",
                total, kept, faint, STAR_ROWS, STAR_CELL_DEG, cells, STAR_TEX_W, sp.drift,
                sp.exposure, sky.sigma_min, sky.nlevels);
-    double dens[UMB_SKY_MAX_LEVELS], mflux[UMB_SKY_MAX_LEVELS], rs[STAR_ROWS], rn[STAR_ROWS];
-    for (int k = 0; k < sky.nlevels; k++)
+    /* each level's share of its flux that the cap dropped: the page draws it as the mean */
+    double dens[UMB_SKY_MAX_LEVELS], mflux[UMB_SKY_MAX_LEVELS], drop[UMB_SKY_MAX_LEVELS] = {0};
+    double all_f[UMB_SKY_MAX_LEVELS] = {0}, rs[STAR_ROWS], rn[STAR_ROWS];
+    for (int i = 0; i < total; i++) {
+        all_f[st[i].level] += st[i].flux;
+        if (i >= kept)
+            drop[st[i].level] += st[i].flux;
+    }
+    for (int k = 0; k < sky.nlevels; k++) {
         dens[k] = sky.level[k].density, mflux[k] = sky.level[k].mean_flux;
+        drop[k] = all_f[k] > 0.0 ? drop[k] / all_f[k] : 0.0;
+    }
     for (int j = 0; j < STAR_ROWS; j++)
         rs[j] = row_start[j], rn[j] = row_n[j];
     buf_str(b, "  \"density\": ");
     buf_doubles(b, dens, sky.nlevels);
     buf_str(b, ", \"mean_flux\": ");
     buf_doubles(b, mflux, sky.nlevels);
+    buf_str(b, ", \"dropped\": ");
+    buf_doubles(b, drop, sky.nlevels);
     buf_str(b, ",\n  \"gl_lnt\": ");
     buf_doubles(b, sky.gl_lnT, UMB_SKY_GL_NODES);
     buf_str(b, ", \"gl_lnw\": ");
