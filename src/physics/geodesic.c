@@ -160,9 +160,10 @@ void umb_trace_result_reset(umb_trace_result *res, double u0)
 static void zeta(const umb_ray *ray, double phi, double *z, double *dz)
 {
     double c, s;
-#if defined(__GNUC__)
+#if defined(__GNUC__) && !defined(__clang__)
     /* one sincos call: where only one of z, dz is read first, gcc otherwise sinks cos and sin
-     * into separate calls (glibc's sincos returns the same values as sin and cos) */
+     * into separate calls (glibc's sincos returns the same values as sin and cos); clang has
+     * no such builtin */
     __builtin_sincos(phi, &s, &c);
 #else
     c = cos(phi), s = sin(phi);
