@@ -4,44 +4,25 @@
 #include <math.h>
 
 #include "physics/constants.h"
+#include "render/vec3.h"
 
 #define FIT_MIN_SPREAD (1.0 / 16.0)   /* pixels: rms offset across the narrowest direction */
 #define FIT_MAX_ANGLE 0.5             /* rad from the mean direction */
 #define FIT_MAX_RESIDUAL 0.1          /* rms residual / rms spread of the directions */
 
-static double dot3(const double a[3], const double b[3])
-{
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
 
 /* The logarithmic map at the unit vector c: the tangent vector at c pointing toward the unit
  * d, of length the angle between them (0 for d = c; undefined, and 0, for d = -c). */
 static void log_map(const double c[3], const double d[3], double out[3])
 {
-    const double cs = dot3(c, d);
+    const double cs = umb_dot3(c, d);
     double p[3];
     for (int k = 0; k < 3; k++)
         p[k] = d[k] - cs * c[k];
-    const double sn = sqrt(dot3(p, p));
+    const double sn = sqrt(umb_dot3(p, p));
     const double f = sn > 0.0 ? atan2(sn, cs) / sn : 1.0; /* theta / sin(theta) */
     for (int k = 0; k < 3; k++)
         out[k] = f * p[k];
-}
-
-/* An orthonormal pair across the unit vector d. */
-static void tangent_basis(const double d[3], double e1[3], double e2[3])
-{
-    const int ax = fabs(d[0]) < 0.6 ? 0 : (fabs(d[1]) < 0.6 ? 1 : 2);
-    const double a[3] = {ax == 0, ax == 1, ax == 2};
-    e1[0] = a[1] * d[2] - a[2] * d[1];
-    e1[1] = a[2] * d[0] - a[0] * d[2];
-    e1[2] = a[0] * d[1] - a[1] * d[0];
-    const double n = sqrt(dot3(e1, e1));
-    for (int k = 0; k < 3; k++)
-        e1[k] /= n;
-    e2[0] = d[1] * e1[2] - d[2] * e1[1];
-    e2[1] = d[2] * e1[0] - d[0] * e1[2];
-    e2[2] = d[0] * e1[1] - d[1] * e1[0];
 }
 
 umb_footprint_status umb_footprint_fit(int n, const double (*x)[2], const double (*d)[3],
@@ -56,24 +37,24 @@ umb_footprint_status umb_footprint_fit(int n, const double (*x)[2], const double
         for (int k = 0; k < 3; k++)
             c[k] += d[i][k];
     }
-    const double cn = sqrt(dot3(c, c));
+    const double cn = sqrt(umb_dot3(c, c));
     if (!(cn > 0.0) || !isfinite(cn))
         return UMB_FOOTPRINT_WIDE;
     for (int k = 0; k < 3; k++)
         c[k] /= cn;
     double e1[3], e2[3];
-    tangent_basis(c, e1, e2);
+    umb_tangent_basis(c, e1, e2);
     /* Sums of the centred offsets o and tangent-plane coordinates y: S_oo = sum o o^T,
      * S_yo = sum y o^T, S_yy = sum |y|^2; y's own mean is subtracted at the end
      * (sum (y - ym) o^T = S_yo since sum o = 0). */
     double soo[3] = {0, 0, 0}, syo[2][2] = {{0, 0}, {0, 0}}, ym[2] = {0, 0}, syy = 0.0;
     const double cos_max = cos(FIT_MAX_ANGLE);
     for (int i = 0; i < n; i++) {
-        if (!(dot3(c, d[i]) >= cos_max))
+        if (!(umb_dot3(c, d[i]) >= cos_max))
             return UMB_FOOTPRINT_WIDE;
         double t[3];
         log_map(c, d[i], t);
-        const double y[2] = {dot3(t, e1), dot3(t, e2)};
+        const double y[2] = {umb_dot3(t, e1), umb_dot3(t, e2)};
         const double o[2] = {x[i][0] - xm[0], x[i][1] - xm[1]};
         soo[0] += o[0] * o[0], soo[1] += o[0] * o[1], soo[2] += o[1] * o[1];
         for (int a = 0; a < 2; a++) {

@@ -11,6 +11,7 @@
 #include "io/memory.h"
 #include "physics/cie1931.h"
 #include "physics/constants.h"
+#include "render/vec3.h"
 
 #define TWO_PI (2.0 * UMB_PI)
 
@@ -45,10 +46,6 @@ static double next_unit(uint64_t *state)
 /* ------------------------------------------------------------------------------------------
  * Small vector helpers.
  * ------------------------------------------------------------------------------------------ */
-static double dot3(const double a[3], const double b[3])
-{
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
 
 /* out = R_z(angle) in: counter-clockwise about +z. */
 static void rotate_z(const double in[3], double angle, double out[3])
@@ -63,7 +60,7 @@ static void rotate_z(const double in[3], double angle, double out[3])
 /* Unit copy of d; 0 if d has no direction (zero, NaN or Inf). */
 static int unit3(const double d[3], double out[3])
 {
-    const double n = sqrt(dot3(d, d));
+    const double n = sqrt(umb_dot3(d, d));
     if (!(n > 0.0) || !isfinite(n))
         return 0;
     out[0] = d[0] / n, out[1] = d[1] / n, out[2] = d[2] / n;
@@ -440,23 +437,6 @@ typedef struct {
     double area;            /* solid angle inside the cut: pi m2 sqrt(det C) */
 } kernel;
 
-/* An orthonormal pair across the unit vector d (a fixed function of d). */
-static void tangent_basis(const double d[3], double e1[3], double e2[3])
-{
-    /* e1 = a x d with a the axis least aligned with d: never near-parallel. */
-    const int ax = fabs(d[0]) < 0.6 ? 0 : (fabs(d[1]) < 0.6 ? 1 : 2);
-    const double a[3] = {ax == 0, ax == 1, ax == 2};
-    e1[0] = a[1] * d[2] - a[2] * d[1];
-    e1[1] = a[2] * d[0] - a[0] * d[2];
-    e1[2] = a[0] * d[1] - a[1] * d[0];
-    const double n = sqrt(dot3(e1, e1));
-    for (int k = 0; k < 3; k++)
-        e1[k] /= n;
-    e2[0] = d[1] * e1[2] - d[2] * e1[1];
-    e2[1] = d[2] * e1[0] - d[0] * e1[2];
-    e2[2] = d[0] * e1[1] - d[1] * e1[0];
-}
-
 /* The cut, normalisation and area of a kernel with covariance eigenvalues l1 >= l2. */
 static void kernel_finish(kernel *K, double l1, double l2)
 {
@@ -502,10 +482,10 @@ static kernel make_kernel(const umb_sky *sky, const double d[3], const umb_sky_b
 {
     const double r2 = sky->sigma_min * sky->sigma_min;
     double u1 = 0.0, u2 = 0.0, v1 = 0.0, v2 = 0.0, e1[3], e2[3];
-    tangent_basis(d, e1, e2);
+    umb_tangent_basis(d, e1, e2);
     if (beam) {
-        u1 = dot3(beam->u, e1), u2 = dot3(beam->u, e2);
-        v1 = dot3(beam->v, e1), v2 = dot3(beam->v, e2);
+        u1 = umb_dot3(beam->u, e1), u2 = umb_dot3(beam->u, e2);
+        v1 = umb_dot3(beam->v, e1), v2 = umb_dot3(beam->v, e2);
         if (!isfinite(u1 + u2 + v1 + v2))
             u1 = u2 = v1 = v2 = 0.0;
     }
@@ -554,7 +534,7 @@ static double kernel_q(const kernel *K, const double s[3], double chord2)
     const double den = 1.0 - 0.25 * chord2;
     if (!(den > 0.0))
         return INFINITY;
-    const double t1 = dot3(s, K->e1), t2 = dot3(s, K->e2);
+    const double t1 = umb_dot3(s, K->e1), t2 = umb_dot3(s, K->e2);
     return (K->i11 * t1 * t1 + 2.0 * K->i12 * t1 * t2 + K->i22 * t2 * t2) / den;
 }
 
@@ -1276,8 +1256,8 @@ static void beam_east_north(const double d[3], const umb_sky_beam *beam, double 
     const double lon = atan2(d[1], d[0]), lat = atan2(d[2], hypot(d[0], d[1]));
     const double e[3] = {-sin(lon), cos(lon), 0.0};
     const double n[3] = {-sin(lat) * cos(lon), -sin(lat) * sin(lon), cos(lat)};
-    const double ue = dot3(beam->u, e), un = dot3(beam->u, n);
-    const double ve = dot3(beam->v, e), vn = dot3(beam->v, n);
+    const double ue = umb_dot3(beam->u, e), un = umb_dot3(beam->u, n);
+    const double ve = umb_dot3(beam->v, e), vn = umb_dot3(beam->v, n);
     if (!isfinite(ue + un + ve + vn)) {
         *c11 = *c12 = *c22 = 0.0;
         return;
