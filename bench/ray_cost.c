@@ -18,6 +18,7 @@
 
 #include "physics/spacetime.h"
 #include "render/camera.h"
+#include "render/render.h"
 #include "scene/scene.h"
 
 enum { CLS_ORDER0, CLS_ORDER1, CLS_ORDER2, CLS_ORDER3, CLS_CAPTURED, CLS_ESCAPED, CLS_N };
@@ -38,23 +39,14 @@ static int classify(const umb_trace_result *r)
     return r->hit == UMB_HIT_HORIZON ? CLS_CAPTURED : CLS_ESCAPED;
 }
 
-/* The tracer options of a pixel-centre ray of the scene (as the renderer's: disk, escape
- * direction for the sky and stmap), with the given method and time. */
-static umb_trace_opts opts_for(const umb_scene *sc, const umb_camera *cam, umb_integrator m,
-                               int need_time)
+/* The renderer's options for a pixel-centre ray of the scene (escape direction wanted, as
+ * for the sky and stmap), with the given method and time. */
+static umb_trace_opts opts_for(const umb_scene *sc, umb_integrator m, int need_time)
 {
     umb_trace_opts o;
-    memset(&o, 0, sizeof o);
+    umb_render_trace_opts(&o, sc, 1);
     o.method = m;
-    o.tolerance = sc->integrator.tolerance;
-    o.step = sc->integrator.step;
-    o.max_steps = sc->integrator.max_steps;
-    o.disk = sc->disk.enabled;
-    o.r_in = umb_spacetime_disk_inner(&cam->st, sc->disk.inner);
-    o.r_out = sc->disk.outer;
-    o.need_escape = 1;
     o.need_time = need_time;
-    o.r_start = 40.0;
     return o;
 }
 
@@ -131,7 +123,7 @@ int main(int argc, char **argv)
         sc.image.height = H;
         umb_camera cam;
         umb_camera_init(&cam, &sc);
-        const umb_trace_opts cls_o = opts_for(&sc, &cam, UMB_INTEGRATOR_ANALYTIC, 0);
+        const umb_trace_opts cls_o = opts_for(&sc, UMB_INTEGRATOR_ANALYTIC, 0);
         int count[CLS_N] = {0}, start[CLS_N + 1];
         int *cls = malloc((size_t)W * H * sizeof *cls);
         if (!cls) {
@@ -166,7 +158,7 @@ int main(int argc, char **argv)
             double us[4];
             for (int m = 0; m < 2; m++)
                 for (int t = 0; t < 2; t++) {
-                    const umb_trace_opts o = opts_for(&sc, &cam, ms[m], t);
+                    const umb_trace_opts o = opts_for(&sc, ms[m], t);
                     us[2 * m + t] = whole ? all[2 * m + t] / (W * H)
                                           : time_rays(set, n, &o, seconds * n / (W * H) + 0.02);
                     if (!whole)

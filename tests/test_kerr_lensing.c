@@ -157,7 +157,10 @@ static void test_ring_demagnification(void)
             if (a == 0.001)
                 CHECK_NEAR(gamma, UMB_PI, 1e-5);
             CHECK(fabs(dev[2]) < 2e-3 && fabs(dev[3]) < 2e-4);
-            for (int k = 1; k < 4; k++) /* converging like e^-gamma a step */
+            /* converging like e^-gamma a step (0.08-0.1 here; 0.3 allows for the bisection's
+             * 1e-30 relative in d and the step's own irregularity); 1e-6 floors the test where
+             * the deviation is already at the level of the fourth step's */
+            for (int k = 1; k < 4; k++)
                 CHECK(fabs(dev[k]) < 0.3 * fabs(dev[k - 1]) + 1e-6);
         }
 }

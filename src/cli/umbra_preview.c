@@ -28,6 +28,7 @@
 #include "aov/aov_table.h"
 #include "io/escape.h"
 #include "io/exr.h"
+#include "io/memory.h"
 #include "io/outfile.h"
 #include "physics/colour.h"
 #include "physics/constants.h"
@@ -757,9 +758,18 @@ static int write_snapshot(const char *out, const umb_scene *sc, const float *px,
     const int W = sc->image.width, H = sc->image.height;
     const size_t npix = (size_t)W * H;
     enum { R, G, B, A, HIT, ORDER, RHIT, RED, LR, LG, LB, NCH };
-    static const char *const names[NCH] = {"R", "G", "B", "A", "physics.hit", "physics.order",
-                                           "physics.rhit", "physics.redshift", "look.R",
-                                           "look.G", "look.B"};
+    /* the physics channels under the renderer's names (aov_table.h) */
+    const char *const names[NCH] = {"R",
+                                    "G",
+                                    "B",
+                                    "A",
+                                    umb_aov_table[UMB_CH_HIT].channel,
+                                    umb_aov_table[UMB_CH_ORDER].channel,
+                                    umb_aov_table[UMB_CH_RHIT].channel,
+                                    umb_aov_table[UMB_CH_REDSHIFT].channel,
+                                    "look.R",
+                                    "look.G",
+                                    "look.B"};
     /* source float in the 12-float pixel for each channel (-1: derived) */
     static const int src[NCH] = {0, 1, 2, -1, 3, 4, 5, 6, 8, 9, 10};
     float *plane = malloc(npix * NCH * sizeof *plane);
@@ -835,7 +845,18 @@ static float *parse_snapshot(char *dom, const umb_scene *sc, double *ms, char *e
 static int snapshot(const umb_scene *sc, const char *name, const char *out, int quiet,
                     char *err, size_t errlen)
 {
+    /* before the browser starts: the page's float planes (12 floats a pixel) and the EXR's
+     * (11 channels), as every program checks its memory up front (memory.h) */
+    size_t need;
+    char what[64];
+    snprintf(what, sizeof what, "a %d x %d snapshot", sc->image.width, sc->image.height);
     if (umb_output_check(out, err, errlen) != 0)
+        return -1;
+    if (umb_size_mul((size_t)sc->image.width * (size_t)sc->image.height,
+                     (12 + 11) * sizeof(float), &need) != 0)
+        need = SIZE_MAX;
+    if (umb_memory_check(need == SIZE_MAX ? UINT64_MAX : (uint64_t)need, out, what, err,
+                         errlen) != 0)
         return -1;
     const char *tmpdir = getenv("TMPDIR");
     if (tmpdir && strchr(tmpdir, '\''))
@@ -982,8 +1003,11 @@ int main(int argc, char **argv)
             default_page(&sc, def, sizeof def);
             page_out = def;
         }
-        char *page = build_page(&sc, name, 0, err, sizeof err);
-        if (!page || write_text(page_out, page, err, sizeof err) != 0) {
+        char *page = NULL;
+        /* the output is checked before the page is built (outfile.h) */
+        if (umb_output_check(page_out, err, sizeof err) != 0 ||
+            !(page = build_page(&sc, name, 0, err, sizeof err)) ||
+            write_text(page_out, page, err, sizeof err) != 0) {
             fprintf(stderr, PROG ": %s\n", err);
             rc = 1;
         } else if (no_open) {

@@ -395,6 +395,10 @@ static const double KERR_TOLS[] = {1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e
 /* The numerical tracer's tightest setting: the fallback reference, the scene's reference, and
  * the tolerance of the Boyer-Lindquist check */
 #define KERR_NUM_TOL 1e-13
+/* Step cap of the Boyer-Lindquist reference (bl_trace: RK4 with step doubling, so many more
+ * steps than dopri5 at the same tolerance): far above what a ray takes, only to bound one that
+ * never ends (the scene's integrator.max_steps is sized for dopri5). */
+#define BL_MAX_STEPS 3000000L
 static const double KERR_SCENE_TOLS[] = {1e-4, 1e-6, 1e-8, 1e-10, 1e-11, 1e-12};
 #define NKSTOLS ((int)(sizeof KERR_SCENE_TOLS / sizeof KERR_SCENE_TOLS[0]))
 
@@ -959,10 +963,10 @@ static int run_kerr(FILE *csv, FILE *md, long nk, uint64_t seed, int repeat, int
                 const kcam_ctx *c = &kc[kr[i].ctx];
                 umb_trace_result b;
                 const double t0 = now();
-                bl_trace(&kr[i].cr.geo.kerr, &c->kopts, KERR_NUM_TOL, 1, 3000000, &b);
+                bl_trace(&kr[i].cr.geo.kerr, &c->kopts, KERR_NUM_TOL, 1, BL_MAX_STEPS, &b);
                 if (b.hit == UMB_HIT_UNRESOLVED) {
                     /* phi out of the error control (it diverges at the horizon): class only */
-                    bl_trace(&kr[i].cr.geo.kerr, &c->kopts, KERR_NUM_TOL, 0, 3000000, &b);
+                    bl_trace(&kr[i].cr.geo.kerr, &c->kopts, KERR_NUM_TOL, 0, BL_MAX_STEPS, &b);
                     b.dir_valid = 0;
                     bl_nophi++;
                 }

@@ -256,6 +256,14 @@ static void shade_slab(const render_ctx *c, const umb_tc_seg *seg, size_t n,
         xyz[k] = L.xyz[k];
 }
 
+/* Whether a sample gets a sky record (umb_tc_sky): sky behind it (weight w) and light from
+ * infinity reaching the camera (nu). The trace step and the beams decide with this one test,
+ * so a cached frame's walk through the sky records stays in step with the rays. */
+static int sky_recorded(double w, double nu)
+{
+    return w > 0.0 && nu > 0.0;
+}
+
 /* The weight w of the sky behind a traced ray if it escaped (0 if not, or no sky). */
 static double sky_weight(const render_ctx *c, const umb_trace_result *res, double w)
 {
@@ -289,7 +297,7 @@ static int trace_ray(const render_ctx *c, const umb_camera_ray *cr, const umb_tr
             rec->t_off = res->time_valid ? res->t_emit : 0.0;
         }
         *sky_w = sky_weight(c, res, 1.0);
-        rec->sky = *sky_w > 0.0 && cr->geo.nu_inf > 0.0;
+        rec->sky = sky_recorded(*sky_w, cr->geo.nu_inf);
         return fell_back;
     }
     slab L;
@@ -305,7 +313,7 @@ static int trace_ray(const render_ctx *c, const umb_camera_ray *cr, const umb_tr
     rec->nseg = segs ? segs->n - first : 0;
     rec->alpha = res->hit == UMB_HIT_HORIZON ? 1.0 : 1.0 - L.trans;
     *sky_w = L.trans >= SLAB_TRANS_MIN ? sky_weight(c, res, L.trans) : 0.0;
-    rec->sky = *sky_w > 0.0 && cr->geo.nu_inf > 0.0;
+    rec->sky = sky_recorded(*sky_w, cr->geo.nu_inf);
     if (L.ph) { /* the AOVs describe where the ray's optical depth reaches 1 */
         res->hit = UMB_HIT_DISK;
         res->r_hit = L.at.r_hit;
@@ -470,7 +478,7 @@ static int sky_beams(const render_ctx *c, int n, const double (*x)[2], const dou
     const beam_trace_ctx bt = {c, &c->beam_opts};
     int m = 0;
     for (int i = 0; i < n; i++) {
-        if (!(w[i] > 0.0) || !(nu[i] > 0.0))
+        if (!sky_recorded(w[i], nu[i]))
             continue;
         umb_tc_sky *s = &out[m++];
         memcpy(s->d, d[i], sizeof s->d);
@@ -506,7 +514,7 @@ static void shade_sky(const render_ctx *c, const umb_tc_sky *s, int m, int N, do
     }
 }
 
-static void set_opts(umb_trace_opts *o, const umb_scene *sc, int need_escape)
+void umb_render_trace_opts(umb_trace_opts *o, const umb_scene *sc, int need_escape)
 {
     o->method = sc->integrator.method == UMB_METHOD_RK4        ? UMB_INTEGRATOR_RK4
                 : sc->integrator.method == UMB_METHOD_SEED     ? UMB_INTEGRATOR_SEED
@@ -704,7 +712,7 @@ static int add_bytes(size_t *total, size_t count, size_t each)
     return umb_size_muladd(count, each, *total, total);
 }
 
-static int aov_count(unsigned aovs)
+int umb_render_aov_count(unsigned aovs)
 {
     int n = 0;
     for (int k = 0; k < UMB_CH_COUNT; k++)
@@ -719,7 +727,7 @@ size_t umb_render_bytes(const umb_scene *sc)
      * its per-thread scratch on the stack (a pixel's samples), nothing on the heap. */
     const size_t W = (size_t)sc->image.width, H = (size_t)sc->image.height;
     const size_t bins = sc->output.spectral.bins > 0 ? (size_t)sc->output.spectral.bins : 0;
-    const size_t naov = (size_t)aov_count(sc->output.aovs);
+    const size_t naov = (size_t)umb_render_aov_count(sc->output.aovs);
     size_t npix, planes, pixel_bytes, lines, total = 0;
     if (umb_size_mul(W, H, &npix) || __builtin_add_overflow(4 + naov, bins, &planes) ||
         umb_size_mul(planes, sizeof(float), &pixel_bytes) ||
@@ -775,7 +783,7 @@ static int image_alloc(const umb_scene *sc, umb_image *img, double **diff, char 
         else
             snprintf(subject, sizeof subject, "image.width x image.height = %d x %d", W, H);
         char aovs[32] = "";
-        const int naov = aov_count(sc->output.aovs);
+        const int naov = umb_render_aov_count(sc->output.aovs);
         if (naov)
             snprintf(aovs, sizeof aovs, ", %d AOV channels", naov);
         snprintf(what, sizeof what, "the render (RGBA%s%s)", aovs,
@@ -830,11 +838,6 @@ static void ctx_free(render_ctx *c)
     memset(c, 0, sizeof *c);
 }
 
-static void ctx_free_void(void *c)
-{
-    ctx_free(c);
-    free(c);
-}
 
 /* Everything a render of sc reads, for an image with bins spectral bins at lambda. Returns 0,
  * or -1 with err set and nothing held. */
@@ -929,8 +932,8 @@ static int ctx_init(render_ctx *c, const umb_scene *sc, int bins, const double *
     }
     c->ln_scale = umb_render_exposure(sc) * UMB_LN2;
     umb_xyz_table_init(&c->xyz_table);
-    set_opts(&c->beauty_opts, sc, c->sky_on);
-    set_opts(&c->centre_opts, sc, c->sky_on || (c->aovs & (UMB_AOV_STMAP | UMB_AOV_ORDER)) != 0);
+    umb_render_trace_opts(&c->beauty_opts, sc, c->sky_on);
+    umb_render_trace_opts(&c->centre_opts, sc, c->sky_on || (c->aovs & (UMB_AOV_STMAP | UMB_AOV_ORDER)) != 0);
     /* A footprint's extra rays only need where they go: the lens map does not stop at the
      * disk's edge, so neither do they. */
     c->beam_opts = c->beauty_opts;
@@ -1122,6 +1125,19 @@ static int render_pass(const render_ctx *cp, const umb_scene *sc, umb_image *img
     return failed ? -1 : 0;
 }
 
+/* What a sequence keeps of its recorded frame besides the records: the shading context (its
+ * tables) and the rays' counts, which every frame shaded from the cache reports. */
+typedef struct {
+    render_ctx c;
+    tally counts;
+} kept_frame;
+
+static void kept_free(void *k)
+{
+    ctx_free(&((kept_frame *)k)->c);
+    free(k);
+}
+
 static void put_tally(umb_image *img, const tally *t)
 {
     img->rays = t->rays;
@@ -1136,6 +1152,12 @@ static void put_tally(umb_image *img, const tally *t)
     for (int k = 0; k < 3; k++)
         img->sky_beams[k] = t->beams[k];
 }
+
+/* The star table a sequence draws once (umb_sky_materialise) takes at most 1/SKY_TABLE_SHARE of
+ * the cache budget still free, so the records keep the larger part, and at most SKY_TABLE_MAX
+ * bytes: 4.5 M stars of 56 bytes, far more than any sky.density draws over the whole sky. */
+#define SKY_TABLE_SHARE 2
+#define SKY_TABLE_MAX ((size_t)256 << 20)
 
 /* umb_render, recording into rec when given. */
 static int render(const umb_scene *sc, int threads, umb_image *img, umb_progress_fn progress,
@@ -1153,7 +1175,7 @@ static int render(const umb_scene *sc, int threads, umb_image *img, umb_progress
     img->exposure = umb_render_exposure(sc);
     if (rec && rec->budget > rec->bytes) {
         /* Frames shaded from the cache look the sky up again: its stars are drawn once. */
-        const size_t room = (rec->budget - rec->bytes) / 2, cap = (size_t)256 << 20;
+        const size_t room = (rec->budget - rec->bytes) / SKY_TABLE_SHARE, cap = SKY_TABLE_MAX;
         rec->table_bytes = umb_sky_materialise(&c.sky, room < cap ? room : cap);
         rec->bytes += rec->table_bytes;
     }
@@ -1176,7 +1198,7 @@ static int render(const umb_scene *sc, int threads, umb_image *img, umb_progress
     free(diff);
     if (rec && !rec->failed) {
         /* what a frame shaded from the cache copies: the AOVs, the counts, the estimate */
-        render_ctx *keep = malloc(sizeof *keep);
+        kept_frame *keep = malloc(sizeof *keep);
         int ok = keep != NULL;
         for (int k = 0; ok && k < UMB_CH_COUNT; k++)
             if (img->aov[k]) {
@@ -1188,16 +1210,11 @@ static int render(const umb_scene *sc, int threads, umb_image *img, umb_progress
                 }
             }
         if (ok) {
-            *keep = c;
+            keep->c = c;
+            keep->counts = total;
             rec->ctx = keep;
-            rec->ctx_free = ctx_free_void;
-            rec->stats = *img;
-            for (int k = 0; k < 4; k++)
-                rec->stats.rgba[k] = NULL;
-            for (int k = 0; k < UMB_CH_COUNT; k++)
-                rec->stats.aov[k] = NULL;
-            rec->stats.spectral = NULL;
-            rec->stats.lambda = NULL;
+            rec->ctx_free = kept_free;
+            rec->error = img->error;
             rec->complete = 1;
             return 0;
         }
@@ -1229,7 +1246,8 @@ int umb_render_cached(const umb_trace_cache *tc, const umb_scene *sc, int thread
         return -1;
     free(diff); /* the estimate is the recorded frame's */
     /* The recorded frame's tables; only the time is this frame's (umb_trace_cache_matches). */
-    render_ctx c = *(const render_ctx *)tc->ctx;
+    const kept_frame *kept = tc->ctx;
+    render_ctx c = kept->c;
     c.time = sc->animation.time;
     img->exposure = umb_render_exposure(sc);
     if (threads > 0)
@@ -1240,19 +1258,10 @@ int umb_render_cached(const umb_trace_cache *tc, const umb_scene *sc, int thread
     img->seconds = omp_get_wtime() - t0;
     /* The image was made from the recorded frame's rays: their counts, its AOVs and error
      * estimate; only the saturation count is this frame's. */
-    const umb_image *s = &tc->stats;
-    img->rays = s->rays;
-    img->steps = s->steps;
-    img->unresolved = s->unresolved;
-    img->fallback = s->fallback;
-    img->saturated = total.saturated;
-    for (int k = 0; k < 4; k++)
-        img->hits[k] = s->hits[k];
-    img->drift_max = s->drift_max;
-    img->sky_beam_rays = s->sky_beam_rays;
-    for (int k = 0; k < 3; k++)
-        img->sky_beams[k] = s->sky_beams[k];
-    img->error = s->error;
+    tally counts = kept->counts;
+    counts.saturated = total.saturated;
+    put_tally(img, &counts);
+    img->error = tc->error;
     const size_t bytes = (size_t)img->width * img->height * sizeof(float);
     for (int k = 0; k < UMB_CH_COUNT; k++)
         if (img->aov[k] && tc->aov[k])

@@ -14,6 +14,7 @@
 #include <stddef.h>
 
 #include "aov/aov_table.h"
+#include "physics/geodesic.h"
 #include "scene/scene.h"
 
 /* A render's own error estimate: a seeded sample of pixel-centre rays re-traced with a
@@ -86,6 +87,13 @@ typedef void (*umb_progress_fn)(void *ctx, int rows_done, int rows_total, double
  * the image: RGBA, the requested AOVs, the spectral planes, the error estimate's, the EXR
  * writer's chunk buffers), overflow-checked: SIZE_MAX when the product does not fit. */
 size_t umb_render_bytes(const umb_scene *sc);
+
+/* The tracer options of the scene's rays (method, tolerance, disk edges, ...), with the escape
+ * direction when need_escape; need_time 0 (the render sets it where it needs the time). */
+void umb_render_trace_opts(umb_trace_opts *o, const umb_scene *sc, int need_escape);
+
+/* The number of AOV channels an output.aovs selection writes. */
+int umb_render_aov_count(unsigned aovs);
 
 /* Renders sc into img (allocating its buffers). threads <= 0: OpenMP's default.
  * Returns 0, or non-zero with err set: the estimate (umb_render_bytes) exceeds the memory limit

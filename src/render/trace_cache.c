@@ -89,19 +89,12 @@ int umb_trace_cache_matches(const umb_trace_cache *tc, const umb_scene *sc)
            same_shading(&tc->scene, sc);
 }
 
-/* Beauty rays per pixel: the centre ray for one sample, else the samples. */
-static size_t rays_per_pixel(const umb_scene *sc)
-{
-    return (size_t)sc->image.samples;
-}
-
 size_t umb_trace_cache_bytes(const umb_scene *sc)
 {
     const size_t W = (size_t)sc->image.width, H = (size_t)sc->image.height;
-    size_t naov = 0, npix, nray, total = 0;
-    for (int k = 0; k < UMB_CH_COUNT; k++)
-        naov += (sc->output.aovs & umb_aov_table[k].bit) != 0;
-    if (umb_size_mul(W, H, &npix) || umb_size_mul(npix, rays_per_pixel(sc), &nray) ||
+    const size_t naov = (size_t)umb_render_aov_count(sc->output.aovs);
+    size_t npix, nray, total = 0;
+    if (umb_size_mul(W, H, &npix) || umb_size_mul(npix, (size_t)sc->image.samples, &nray) ||
         umb_size_muladd(nray, sizeof(umb_tc_ray), total, &total) ||
         umb_size_muladd(npix, naov * sizeof(float), total, &total) ||
         umb_size_muladd(H, sizeof(umb_tc_row), total, &total))
@@ -127,7 +120,7 @@ umb_trace_cache *umb_trace_cache_new(const umb_scene *sc, size_t budget)
     }
     tc->bytes = (size_t)tc->rows * sizeof *tc->row;
     /* The ray records are known in number: taken now, one block per row. */
-    const size_t per_row = (size_t)sc->image.width * rays_per_pixel(sc);
+    const size_t per_row = (size_t)sc->image.width * (size_t)sc->image.samples;
     for (int y = 0; y < tc->rows; y++) {
         umb_tc_row *r = &tc->row[y];
         if (tc->bytes > budget || !(r->ray = malloc(per_row * sizeof *r->ray))) {

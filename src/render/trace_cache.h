@@ -80,10 +80,10 @@ typedef struct umb_trace_cache {
                                    stars, umb_sky_materialise) */
     int failed;                 /* the budget was passed or an allocation failed: unusable */
     int complete;               /* one whole frame was recorded: frames may be shaded from it */
-    void *ctx;                  /* render.c's shading context (tables), owned */
+    void *ctx;                  /* render.c's kept frame: shading context (tables) and counts, owned */
     void (*ctx_free)(void *ctx);
     float *aov[UMB_CH_COUNT];   /* the recorded frame's AOV planes (NULL: not requested) */
-    umb_image stats;            /* its counts and error estimate (no buffers) */
+    umb_error_estimate error;   /* its error estimate (its counts are kept with ctx) */
     umb_scene scene;            /* its scene (sky.map owned, output.path NULL) */
 } umb_trace_cache;
 
